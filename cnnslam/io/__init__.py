@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+"""Readers and writers of logs, trajectories and maps."""
