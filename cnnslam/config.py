@@ -23,6 +23,7 @@ class InputConfig(_Section):
     max_scans: int | None = None  # stop after this many scans (None: all)
     skip_scans: int = 0  # scans dropped at the start of the log
     min_points_per_scan: int = 1000  # emptier scans are skipped with a warning
+    sensor: str | None = None  # beam table (hdl64e, vlp16, ...) for logs whose clouds lack `ring`
 
 
 class EncodingConfig(_Section):

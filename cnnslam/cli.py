@@ -1,0 +1,242 @@
+# SPDX-License-Identifier: MIT
+"""The `cnnslam` command: parses arguments, builds the config and calls the library."""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+app = typer.Typer(
+    name="cnnslam",
+    help="LiDAR odometry and mapping with the CNN of Velas et al. (2018) and IMU rotation "
+    "in a GTSAM pose graph.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+convert_app = typer.Typer(help="Convert datasets into MCAP logs.", no_args_is_help=True)
+app.add_typer(convert_app, name="convert")
+
+LidarTopic = Annotated[Optional[str], typer.Option(help="PointCloud2 topic (default: the only one).")]
+ImuTopic = Annotated[Optional[str], typer.Option(help="Imu topic (default: the only one).")]
+GtTopic = Annotated[Optional[str], typer.Option(help="Ground-truth topic (PoseStamped/Odometry).")]
+
+
+class _TqdmProgress:
+    """A progress(n_done, n_total) callback drawing a tqdm bar."""
+
+    def __init__(self, desc: str, unit: str = "scan"):
+        from tqdm import tqdm
+
+        self._bar = tqdm(desc=desc, unit=unit, dynamic_ncols=True, leave=True)
+
+    def __call__(self, n_done: int, n_total: int | None = None) -> None:
+        if n_total is not None and self._bar.total != n_total:
+            self._bar.total = n_total
+        self._bar.n = n_done
+        self._bar.refresh()
+
+    def close(self) -> None:
+        self._bar.close()
+
+
+def _progress(desc: str, unit: str = "scan") -> _TqdmProgress:
+    return _TqdmProgress(desc, unit)
+
+
+@app.command()
+def info(
+    log: Annotated[Path, typer.Argument(help="MCAP file, rosbag2 folder or KITTI sequence.")],
+    lidar_topic: LidarTopic = None,
+    imu_topic: ImuTopic = None,
+    gt_topic: GtTopic = None,
+) -> None:
+    """Print topics, message counts, duration, rates, fields and points per scan of a log."""
+    from cnnslam.io.info import format_info, log_info
+
+    typer.echo(format_info(log_info(log, lidar_topic=lidar_topic, imu_topic=imu_topic,
+                                    gt_topic=gt_topic)))
+
+
+@app.command()
+def simulate(
+    output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
+    world: Annotated[str, typer.Option(help="urban | highway | country")] = "urban",
+    sensor: Annotated[str, typer.Option(help="hdl64e | vlp16 | vlp32c | os1-64 | os1-128")] = "hdl64e",
+    imu: Annotated[str, typer.Option(help="IMU grade: oxts-rt3003 | mems | perfect")] = "oxts-rt3003",
+    seconds: Annotated[Optional[float], typer.Option(help="Length of a random drive.")] = None,
+    trajectory: Annotated[
+        Optional[Path], typer.Option(help="KITTI poses file to drive along (camera frame).")
+    ] = None,
+    max_scans: Annotated[Optional[int], typer.Option(help="Stop after this many scans.")] = None,
+    moving_objects: Annotated[bool, typer.Option(help="Other cars on the road.")] = True,
+    seed: Annotated[int, typer.Option(help="Random seed: same seed, same bytes.")] = 0,
+) -> None:
+    """Write a simulated LiDAR + IMU log with ground truth (LOG.gt_kitti.txt beside it)."""
+    from cnnslam.simulation import simulate_log
+
+    if seconds is None and trajectory is None:
+        seconds = 10.0
+    bar = _progress("simulate")
+    try:
+        summary = simulate_log(output, world=world, sensor=sensor, imu_grade=imu, seconds=seconds,
+                               trajectory=trajectory, seed=seed, moving_objects=moving_objects,
+                               max_scans=max_scans, progress=bar)
+    finally:
+        bar.close()
+    typer.echo(f"wrote {output} ({summary.get('scans', '?')} scans) and its ground truth")
+
+
+@app.command()
+def dataset(
+    config: Annotated[Path, typer.Argument(help="Dataset YAML (see configs/dataset/).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Folder of NN.mcap logs.")],
+) -> None:
+    """Write a KITTI-like suite of simulated sequences (resumable)."""
+    from cnnslam.simulation.dataset import build_dataset
+
+    bar = _progress("dataset")
+    try:
+        build_dataset(config, output, progress=bar)
+    finally:
+        bar.close()
+    typer.echo(f"dataset written to {output}")
+
+
+@convert_app.command("kitti")
+def convert_kitti(
+    seq_dir: Annotated[Path, typer.Argument(help="KITTI odometry sequence or raw drive folder.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
+    poses: Annotated[Optional[Path], typer.Option(help="Ground-truth poses file.")] = None,
+) -> None:
+    """Convert a KITTI sequence into an MCAP log (PointCloud2 with ring, Imu, ground truth)."""
+    from cnnslam.io.convert import convert_kitti as run_convert
+
+    bar = _progress("convert")
+    try:
+        run_convert(seq_dir, output, poses_path=poses, progress=bar)
+    finally:
+        bar.close()
+    typer.echo(f"wrote {output}")
+
+
+@app.command()
+def train(
+    config: Annotated[Path, typer.Argument(help="Training YAML (see configs/train/).")],
+) -> None:
+    """Train a network (also under torchrun for several processes)."""
+    from cnnslam.training import train as run_train
+
+    summary = run_train(config, progress=True)
+    typer.echo(f"training done: {summary}")
+
+
+@app.command("map")
+def map_(
+    log: Annotated[Path, typer.Argument(help="MCAP file, rosbag2 folder or KITTI sequence.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Results folder.")],
+    config: Annotated[Optional[Path], typer.Option(help="YAML overriding the defaults.")] = None,
+    model: Annotated[Optional[Path], typer.Option(help="Translation model checkpoint.")] = None,
+    lidar_topic: LidarTopic = None,
+    imu_topic: ImuTopic = None,
+    gt_topic: GtTopic = None,
+    max_scans: Annotated[Optional[int], typer.Option(help="Stop after this many scans.")] = None,
+) -> None:
+    """Estimate the trajectory of a log and write the registered map and poses into OUTPUT."""
+    from cnnslam.config import load_config
+    from cnnslam.pipeline import Mapper
+
+    overrides: dict = {"input": {}, "model": {}}
+    for key, value in (("lidar_topic", lidar_topic), ("imu_topic", imu_topic),
+                       ("gt_topic", gt_topic), ("max_scans", max_scans)):
+        if value is not None:
+            overrides["input"][key] = value
+    if model is not None:
+        overrides["model"]["checkpoint"] = str(model)
+    cfg = load_config(config, overrides)
+    bar = _progress("map")
+    try:
+        summary = Mapper(cfg, log, output, progress=bar).run()
+    finally:
+        bar.close()
+    typer.echo(summary.format())
+
+
+@app.command("eval")
+def eval_(
+    est: Annotated[Path, typer.Argument(help="Estimated poses (KITTI format).")],
+    gt: Annotated[Path, typer.Argument(help="Ground-truth poses (KITTI format).")],
+    json: Annotated[Optional[Path], typer.Option("--json", help="Write the figures as JSON.")] = None,
+    plots: Annotated[Optional[Path], typer.Option(help="Folder for PNG plots.")] = None,
+    frame: Annotated[str, typer.Option(help="camera (KITTI files) | lidar (cnnslam/simulator)")] = "camera",
+    calib: Annotated[Optional[Path], typer.Option(help="KITTI calib.txt: LiDAR poses -> camera.")] = None,
+    align: Annotated[str, typer.Option(help="ATE alignment: se3 | sim3 | none")] = "se3",
+) -> None:
+    """Score a trajectory: official KITTI t_err/r_err, ATE and RPE."""
+    from cnnslam.evaluation import evaluate
+
+    result = evaluate(est, gt, frame=frame, calib=calib, align=align, json_path=json,
+                      plots_dir=plots)
+    typer.echo(result.format())
+
+
+@app.command()
+def demo(
+    output: Annotated[Path, typer.Option("-o", "--output", help="Results folder.")] = Path(
+        "results/demo"
+    ),
+    seconds: Annotated[float, typer.Option(help="Length of the simulated drive.")] = 8.0,
+) -> None:
+    """The main job on the embedded default: simulate a short log, map it with the shipped model."""
+    from cnnslam.pipeline import run_demo
+
+    bar = _progress("demo")
+    try:
+        summary = run_demo(output, seconds=seconds, progress=bar)
+    finally:
+        bar.close()
+    typer.echo(summary.format())
+
+
+@app.command("dump-config")
+def dump_config() -> None:
+    """Print every default setting as YAML (copy it, edit it, pass it with --config)."""
+    from cnnslam.config import Config, dump_config as dump
+
+    typer.echo(dump(Config()), nl=False)
+
+
+def main() -> None:
+    """Console entry point: the one place where the package's errors become a message and exit 1."""
+    from cnnslam.errors import CnnSlamError
+
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+    logging.getLogger("numexpr").setLevel(logging.WARNING)
+    try:
+        app(standalone_mode=False)
+    except CnnSlamError as e:
+        typer.echo(f"cnnslam: error: {e}", err=True)
+        sys.exit(1)
+    except KeyboardInterrupt:
+        typer.echo("cnnslam: interrupted", err=True)
+        sys.exit(130)
+    except typer.Exit as e:
+        sys.exit(e.exit_code)
+    except typer.Abort:
+        typer.echo("cnnslam: aborted", err=True)
+        sys.exit(1)
+    except Exception as e:
+        # Usage errors of the (vendored) click inside typer: shown as click shows them.
+        if hasattr(e, "show") and hasattr(e, "exit_code"):
+            e.show()
+            sys.exit(e.exit_code)
+        raise
+
+
+if __name__ == "__main__":
+    main()
