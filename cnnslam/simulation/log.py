@@ -1,0 +1,136 @@
+# SPDX-License-Identifier: MIT
+"""simulate_log: a seeded drive through a procedural world, as an MCAP log plus ground truth."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from cnnslam.errors import SimulationError
+from cnnslam.geometry import inv_pose
+from cnnslam.io.mcap import McapWriter
+from cnnslam.io.trajectory import write_kitti_poses
+from cnnslam.lidar.sensors import get_sensor
+from cnnslam.simulation.imu import ImuSimulator, get_imu_grade
+from cnnslam.simulation.lidar import LidarSimulator
+from cnnslam.simulation.motion import car_trajectory, kitti_trajectory
+from cnnslam.simulation.world import Traffic, World, check_world
+
+log = logging.getLogger(__name__)
+
+EPOCH_NS = 1_600_000_000 * 10**9  # stamp of trajectory time 0: fixed, so runs are reproducible
+DEFAULT_SECONDS = 60.0
+IMU_RATE_HZ = 100.0
+
+
+def gt_path_for(out_path: str | Path) -> Path:
+    """Where the ground truth of a log goes: demo.mcap -> demo.gt_kitti.txt."""
+    p = Path(out_path)
+    return p.with_name(p.stem + ".gt_kitti.txt")
+
+
+def simulate_log(
+    out_path: str | Path,
+    world: str = "urban",
+    sensor: str = "hdl64e",
+    imu_grade: str = "oxts-rt3003",
+    seconds: float | None = None,
+    trajectory: str | Path | None = None,
+    seed: int = 0,
+    moving_objects: bool = True,
+    max_scans: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    T_lidar_imu: np.ndarray | None = None,
+    distortion: bool = True,
+    noise: bool = True,
+) -> dict:
+    """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary."""
+    check_world(world)
+    model = get_sensor(sensor)
+    grade = get_imu_grade(imu_grade)
+    if seconds is not None and trajectory is not None:
+        raise SimulationError("give either --seconds or --trajectory, not both")
+    if max_scans is not None and max_scans <= 0:
+        raise SimulationError(f"--max-scans must be > 0, got {max_scans}")
+    period = model.period_s
+    if trajectory is not None:
+        traj = kitti_trajectory(trajectory, max_scans)
+        n_scans = traj.n
+    else:
+        seconds = DEFAULT_SECONDS if seconds is None else float(seconds)
+        if not seconds > 0:
+            raise SimulationError(f"--seconds must be > 0, got {seconds}")
+        n_scans = int(np.floor(seconds / period + 1e-9))
+        if max_scans is not None:
+            n_scans = min(n_scans, max_scans)
+        if n_scans < 1:
+            raise SimulationError(f"--seconds {seconds} is shorter than one sweep ({period} s)")
+        traj = car_trajectory(n_scans * period + 1.0, seed, model.mount_height_m)
+    rng = np.random.default_rng([seed, 1])
+    stations = traj.path(1.0, model.mount_height_m)
+    env = World(world, stations, seed=seed)
+    traffic = Traffic(env, seed) if moving_objects else None
+    lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
+    imu = ImuSimulator(grade, IMU_RATE_HZ, T_lidar_imu, np.random.default_rng([seed, 2]))
+    # Noise covariances per sample, so a reader can weight the IMU without knowing the grade.
+    var_g = (grade.gyro_noise_rad_s_sqrt_hz**2) * IMU_RATE_HZ
+    var_a = (grade.accel_noise_m_s2_sqrt_hz**2) * IMU_RATE_HZ
+    cov = (np.eye(3) * var_g, np.eye(3) * var_a)
+
+    t_scan = np.arange(n_scans) * period
+    stamps = EPOCH_NS + np.round(t_scan * 1e9).astype(np.int64)
+    j = np.arange(
+        -int(round(0.5 * period * IMU_RATE_HZ)),
+        int(round((t_scan[-1] + 0.5 * period) * IMU_RATE_HZ)) + 1,
+    )
+    t_imu = j / IMU_RATE_HZ
+    imu_stamps = EPOCH_NS + np.round(t_imu * 1e9).astype(np.int64)
+    T_gt = traj.poses(t_scan)
+    out_path = Path(out_path)
+    n_points = 0
+    imu_done = 0
+    with McapWriter(out_path, compression="zstd") as w:
+        for k in range(n_scans):
+            # IMU up to this scan's stamp first, so a streaming reader sees time order.
+            end = int(np.searchsorted(imu_stamps, stamps[k], side="right"))
+            if end > imu_done:
+                s = imu.sample(traj, t_imu[imu_done:end], imu_stamps[imu_done:end])
+                w.write_imu(s.stamp_ns, s.gyro, s.accel, topic="/imu/data", frame_id="imu", cov=cov)
+                imu_done = end
+            scan = lidar.scan(traj, float(t_scan[k]), int(stamps[k]), rng)
+            n_points += len(scan)
+            w.write_scan(scan, topic="/velodyne_points", frame_id="lidar")
+            w.write_pose(
+                stamps[k : k + 1],
+                T_gt[k : k + 1],
+                topic="/ground_truth",
+                frame_id="world",
+                child_frame_id="lidar",
+            )
+            if progress is not None:
+                progress(k + 1, n_scans)
+        if imu_done < len(t_imu):
+            s = imu.sample(traj, t_imu[imu_done:], imu_stamps[imu_done:])
+            w.write_imu(s.stamp_ns, s.gyro, s.accel, topic="/imu/data", frame_id="imu", cov=cov)
+    gt_path = gt_path_for(out_path)
+    write_kitti_poses(gt_path, inv_pose(T_gt[0]) @ T_gt)
+    dist = float(np.sum(np.linalg.norm(np.diff(T_gt[:, :3, 3], axis=0), axis=1)))
+    summary = {
+        "path": str(out_path),
+        "ground_truth": str(gt_path),
+        "scans": n_scans,
+        "imu_samples": len(t_imu),
+        "duration_s": float(n_scans * period),
+        "points_per_scan": n_points / n_scans,
+        "distance_m": dist,
+        "world": world,
+        "sensor": model.name,
+        "imu_grade": grade.name,
+        "seed": seed,
+        "trajectory": None if trajectory is None else str(trajectory),
+    }
+    log.info("simulated %s: %d scans, %.0f m", out_path, n_scans, dist)
+    return summary

@@ -1,0 +1,177 @@
+# SPDX-License-Identifier: MIT
+"""Simulator: IMU consistency, motion distortion, determinism, option checks, ground truth."""
+
+import hashlib
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from cnnslam.errors import SimulationError
+from cnnslam.geometry import inv_pose, rotation_angle
+from cnnslam.io.mcap import McapReader
+from cnnslam.io.trajectory import read_kitti_poses
+from cnnslam.lidar.sensors import get_sensor
+from cnnslam.simulation import simulate_log
+from cnnslam.simulation.dataset import build_dataset
+from cnnslam.simulation.imu import IMU_GRADES, ImuSimulator, get_imu_grade
+from cnnslam.simulation.lidar import LidarSimulator
+from cnnslam.simulation.motion import (
+    KITTI_TR_00_02,
+    Trajectory,
+    car_trajectory,
+    kitti_trajectory,
+    so3_exp_batch,
+)
+from cnnslam.simulation.world import World
+
+KITTI_POSES = "../shared/data/kitti_odometry/poses/00.txt"
+
+
+def _straight(speed_mps: float, seconds: float = 3.0) -> Trajectory:
+    t = np.arange(0.0, seconds, 0.1)
+    T = np.tile(np.eye(4), (len(t), 1, 1))
+    T[:, 0, 3], T[:, 2, 3] = speed_mps * t, 1.73
+    return Trajectory(T, 0.1)
+
+
+def _sha(path) -> str:
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def test_perfect_gyro_integrates_to_the_relative_rotation():
+    traj = car_trajectory(12.0, seed=3)
+    imu = ImuSimulator(IMU_GRADES["perfect"], 100.0)
+    for t0 in (4.0, 8.0):
+        t = t0 + np.arange(101) / 100.0
+        s = imu.sample(traj, t, np.round(t * 1e9).astype(np.int64))
+        mid = 0.5 * (s.gyro[1:] + s.gyro[:-1]) * 0.01  # trapezoid per step, then exp
+        R = np.eye(3)
+        for A in so3_exp_batch(mid):
+            R = R @ A
+        R_ref = traj.pose(t[0])[:3, :3].T @ traj.pose(t[-1])[:3, :3]
+        assert rotation_angle(R.T @ R_ref) < 1e-3
+
+
+def test_accelerometer_at_rest_reads_plus_g_on_z():
+    s = ImuSimulator(get_imu_grade("perfect")).sample(
+        _straight(0.0), np.arange(10) / 100, np.arange(10)
+    )
+    assert np.allclose(s.accel, [0.0, 0.0, 9.80665], atol=1e-9)
+    assert np.allclose(s.gyro, 0.0, atol=1e-12)
+    noisy = ImuSimulator(get_imu_grade("mems"), rng=np.random.default_rng(0))
+    a = noisy.sample(_straight(0.0), np.arange(100) / 100, np.arange(100)).accel
+    assert abs(a[:, 2].mean() - 9.80665) < 0.5 and a[:, 2].std() > 0.01
+
+
+def test_unknown_imu_grade_names_the_valid_ones():
+    with pytest.raises(SimulationError, match="oxts-rt3003.*mems.*perfect"):
+        get_imu_grade("tactical")
+
+
+def test_motion_distortion_is_present_at_20_mps():
+    traj = _straight(20.0)
+    world = World("urban", traj.path(1.0, 1.73), seed=0)
+    sensor = get_sensor("vlp16")
+    rng = np.random.default_rng(0)
+    moving = LidarSimulator(sensor, world, distortion=True, noise=False).scan(traj, 1.5, 0, rng)
+    static = LidarSimulator(sensor, world, distortion=False, noise=False).scan(traj, 1.5, 0, rng)
+    assert moving.point_time.min() >= -0.05 and moving.point_time.max() <= 0.05
+    assert moving.point_time.min() < -0.04 and moving.point_time.max() > 0.04
+    assert np.all(static.point_time == 0)
+    # Same beams, different ranges: between the start and the end of the sweep the car moves 2 m.
+    a, b = _by_beam(moving, sensor), _by_beam(static, sensor)
+    common = sorted(set(a) & set(b))
+    diffs = np.array([np.linalg.norm(a[k] - b[k]) for k in common])
+    assert len(common) > 1000 and np.percentile(diffs, 90) > 0.3
+    front = [np.linalg.norm(a[k] - b[k]) for k in common if abs(k[1] * 0.2) < 2.0]
+    assert np.median(front) < 0.05  # at the stamp (facing forward) both casts agree
+
+
+def _by_beam(scan, sensor):
+    col = np.round(np.degrees(np.arctan2(scan.xyz[:, 1], scan.xyz[:, 0])) / sensor.azimuth_step_deg)
+    return {(int(r), int(c)): p for r, c, p in zip(scan.ring, col, scan.xyz, strict=True)}
+
+
+def test_hdl64e_scan_looks_like_kitti():
+    traj = _straight(10.0)
+    world = World("urban", traj.path(1.0, 1.73), seed=1)
+    scan = LidarSimulator(get_sensor("hdl64e"), world).scan(traj, 1.0, 7, np.random.default_rng(1))
+    assert scan.xyz.dtype == np.float32 and scan.ring.dtype == np.int16
+    assert scan.intensity.dtype == np.float32 and scan.point_time.dtype == np.float32
+    assert 70_000 < len(scan) < 131_000
+    assert 0.0 <= scan.intensity.min() and scan.intensity.max() <= 1.0
+    assert set(np.unique(scan.ring)) <= set(range(64)) and scan.stamp_ns == 7
+
+
+def test_same_seed_same_bytes_and_ground_truth_matches(tmp_path):
+    a = simulate_log(tmp_path / "a.mcap", sensor="vlp16", seconds=0.5, seed=4)
+    b = simulate_log(tmp_path / "b.mcap", sensor="vlp16", seconds=0.5, seed=4)
+    c = simulate_log(tmp_path / "c.mcap", sensor="vlp16", seconds=0.5, seed=5)
+    assert _sha(tmp_path / "a.mcap") == _sha(tmp_path / "b.mcap") != _sha(tmp_path / "c.mcap")
+    assert _sha(tmp_path / "a.gt_kitti.txt") == _sha(tmp_path / "b.gt_kitti.txt")
+    assert a == {**b, "path": a["path"], "ground_truth": a["ground_truth"]} and c["scans"] == 5
+    gt = read_kitti_poses(tmp_path / "a.gt_kitti.txt")
+    reader = McapReader(tmp_path / "a.mcap")
+    poses = reader.ground_truth()
+    scans = list(reader)
+    assert len(gt) == len(poses) == len(scans) == 5
+    assert np.allclose(inv_pose(poses.T[0]) @ poses.T, gt, atol=1e-6)
+    assert [s.stamp_ns for s in scans] == list(poses.stamp_ns)
+    assert scans[0].stamp_ns == 1_600_000_000 * 10**9
+    imu = reader.imu()
+    assert len(imu) == 51 and np.all(np.diff(imu.stamp_ns) == 10_000_000)
+    with open(tmp_path / "a.mcap", "rb") as f:  # messages in file order are in time order
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert times == sorted(times)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"world": "moon"}, "--world.*urban"),
+        ({"sensor": "hdl32"}, "--sensor"),
+        ({"imu_grade": "tactical"}, "--imu"),
+        ({"seconds": 0}, "--seconds"),
+        ({"seconds": -2.0}, "--seconds"),
+        ({"seconds": 0.05}, "--seconds"),
+        ({"seconds": 1.0, "trajectory": KITTI_POSES}, "either"),
+        ({"max_scans": 0}, "--max-scans"),
+    ],
+)
+def test_bad_options_are_rejected(tmp_path, kwargs, match):
+    with pytest.raises(SimulationError, match=match):
+        simulate_log(tmp_path / "x.mcap", **kwargs)
+    assert not (tmp_path / "x.mcap").exists()
+
+
+def test_bad_trajectory_file_is_rejected(tmp_path):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("1 0 0 0 0 1 0 0 0 0 1\n")
+    with pytest.raises(SimulationError, match="--trajectory"):
+        simulate_log(tmp_path / "x.mcap", trajectory=bad)
+
+
+def test_kitti_trajectory_is_the_lidar_path():
+    traj = kitti_trajectory(KITTI_POSES, max_scans=60)
+    T_cam = read_kitti_poses(KITTI_POSES)[:60]
+    T_lidar = inv_pose(KITTI_TR_00_02) @ T_cam @ KITTI_TR_00_02
+    T = traj.poses(np.arange(60) * 0.1)
+    assert np.max(np.linalg.norm(T[:, :3, 3] - T_lidar[:, :3, 3], axis=1)) < 0.05
+    assert np.all(T[:, 2, 2] > 0.99)  # z up
+    assert T[-1, 0, 3] > 20.0  # KITTI 00 starts driving along the LiDAR's x
+
+
+def test_dataset_is_resumable(tmp_path):
+    cfg = {
+        "defaults": {"sensor": "vlp16", "seconds": 0.2},
+        "sequences": [
+            {"name": "00", "split": "train", "world": "country", "seed": 1},
+            {"name": "01", "split": "test", "world": "highway", "seed": 2},
+        ],
+    }
+    first = build_dataset(cfg, tmp_path)
+    assert first["built"] == ["00", "01"] and (tmp_path / "01.gt_kitti.txt").is_file()
+    again = build_dataset(cfg, tmp_path)
+    assert again["skipped"] == ["00", "01"] and again["split"]["test"] == ["01"]
+    assert (tmp_path / "split.yaml").is_file()
