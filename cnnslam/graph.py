@@ -1,0 +1,267 @@
+# SPDX-License-Identifier: MIT
+"""The pose graph (paper Sec. IV): CNN translation and IMU rotation factors on one Pose3 per scan.
+
+Factor shapes, and why they are exact although they reuse gtsam's C++ BetweenFactorPose3:
+- Translation only: a Pose3 between factor whose measured rotation is the current guess of the
+  relative rotation and whose rotation block is uninformative (free_rotation_sigma_rad). Its
+  translation residual is R_m^T (R_i^T (t_j - t_i) - t_meas) up to the factor V(w)^-1 of the Pose3
+  log, so it is zero exactly when the relative translation equals the measurement, whatever the
+  rotations; only the residual's metric is rotated by the guess (covariance rotated to match).
+  A gtsam.CustomFactor would be exact too, but the Python wrapper copies all Values on each call
+  made from inside the optimiser: O(K) per factor, 40 s for 4541 poses instead of 0.3 s.
+- Rotation only: the rotation half of the Pose3 log depends on rotations alone, so a between
+  factor with an uninformative translation block (free_translation_sigma_m) is exactly
+  Log(R_meas^T R_i^T R_j).
+The weak blocks also keep every system determinate, so iSAM2's Cholesky never meets a pose whose
+rotation or translation has no factor at all.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import gtsam
+import numpy as np
+from gtsam.symbol_shorthand import B, V, X
+
+log = logging.getLogger(__name__)
+
+WORLD_GRAVITY_DIR = (0.0, 0.0, -1.0)  # gravity points down the world z axis (REP-103, z up)
+VELOCITY_PRIOR_SIGMA_M_S = 10.0  # first velocity of the full-IMU mode: unknown, CNN observes it
+BIAS_PRIOR_SIGMAS = (0.1, 0.1, 0.1, 0.01, 0.01, 0.01)  # accel m/s^2, gyro rad/s at the start
+BIAS_RW_SIGMAS = (3.0e-4, 3.0e-4, 3.0e-4, 2.0e-5, 2.0e-5, 2.0e-5)  # per sqrt(s): accel, gyro
+
+
+def _pose(T: np.ndarray) -> gtsam.Pose3:
+    return gtsam.Pose3(np.asarray(T, dtype=np.float64))
+
+
+def _block_cov(rot_cov: np.ndarray, trans_cov: np.ndarray) -> np.ndarray:
+    """6x6 covariance in gtsam's Pose3 tangent order (rotation, translation)."""
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = rot_cov
+    cov[3:, 3:] = trans_cov
+    return cov
+
+
+class PoseGraph:
+    """Poses X(i) = T_world_lidar of scan i, optimised in batch (LM) or incrementally (iSAM2)."""
+
+    def __init__(
+        self,
+        robust_kernel: str = "huber",
+        robust_threshold: float = 1.345,
+        prior_sigma_rad: float = 1e-4,
+        prior_sigma_m: float = 1e-4,
+        free_rotation_sigma_rad: float = 10.0,
+        mode: str = "batch",
+        max_iterations: int = 100,
+        free_translation_sigma_m: float = 1.0e3,
+        relinearize_threshold: float = 0.1,
+        relinearize_skip: int = 10,
+        factorization: str = "QR",
+    ) -> None:
+        if robust_kernel not in ("huber", "cauchy", "none"):
+            raise ValueError(f"robust_kernel must be huber, cauchy or none, got {robust_kernel!r}")
+        if mode not in ("batch", "incremental"):
+            raise ValueError(f"mode must be batch or incremental, got {mode!r}")
+        self.robust_kernel = robust_kernel
+        self.robust_threshold = robust_threshold
+        self.prior_sigmas = np.array([prior_sigma_rad] * 3 + [prior_sigma_m] * 3)
+        self.free_rotation_sigma_rad = free_rotation_sigma_rad
+        self.free_translation_sigma_m = free_translation_sigma_m
+        self.mode = mode
+        self.max_iterations = max_iterations
+        self._graph = gtsam.NonlinearFactorGraph()  # every factor, for errors and batch LM
+        self._values = gtsam.Values()  # latest estimate (initial guesses until optimised)
+        self._indices: list[int] = []
+        self._new_factors = gtsam.NonlinearFactorGraph()  # not yet given to iSAM2
+        self._new_values = gtsam.Values()
+        self._isam: gtsam.ISAM2 | None = None
+        self._stale = False  # iSAM2 holds a newer estimate than _values
+        if mode == "incremental":
+            params = gtsam.ISAM2Params()
+            params.setRelinearizeThreshold(relinearize_threshold)
+            params.relinearizeSkip = relinearize_skip
+            params.setFactorization(factorization)
+            self._isam = gtsam.ISAM2(params)
+
+    # -- variables and factors -------------------------------------------------------------
+
+    def add_pose(self, i: int, initial_T: np.ndarray) -> None:
+        """A new scan pose with its initial guess; the first pose gets the anchoring prior."""
+        if self._values.exists(X(i)):
+            raise ValueError(f"pose {i} was already added")
+        self._insert(X(i), _pose(initial_T))
+        self._indices.append(i)
+        if len(self._indices) == 1:
+            self.add_prior(i, initial_T)
+
+    def add_prior(self, i: int, T: np.ndarray, sigmas: np.ndarray | None = None) -> None:
+        """A prior on pose i; sigmas (6,) are rotation rad then translation m."""
+        sig = self.prior_sigmas if sigmas is None else np.asarray(sigmas, dtype=np.float64)
+        noise = gtsam.noiseModel.Diagonal.Sigmas(sig)
+        self._add(gtsam.PriorFactorPose3(X(i), _pose(T), noise))
+
+    def add_translation(self, i: int, j: int, t: np.ndarray, cov: np.ndarray) -> None:
+        """Translation of scan j in the frame of scan i (m), rotation left free."""
+        R_m = self._relative_rotation(i, j)
+        # The residual is R_m^T (t_ij - t): its covariance is the measured one seen from R_m.
+        trans_cov = R_m.T @ np.asarray(cov, dtype=np.float64) @ R_m
+        rot_cov = np.eye(3) * self.free_rotation_sigma_rad**2
+        noise = self._robust(gtsam.noiseModel.Gaussian.Covariance(_block_cov(rot_cov, trans_cov)))
+        measured = gtsam.Pose3(gtsam.Rot3(R_m), np.asarray(t, dtype=np.float64))
+        self._add(gtsam.BetweenFactorPose3(X(i), X(j), measured, noise))
+
+    def add_rotation(self, i: int, j: int, R: np.ndarray, cov: np.ndarray) -> None:
+        """Relative rotation R_i^T R_j with its covariance (rad^2, right perturbation)."""
+        Ti, Tj = self._guess(i), self._guess(j)
+        t_guess = Ti[:3, :3].T @ (Tj[:3, 3] - Ti[:3, 3])
+        trans_cov = np.eye(3) * self.free_translation_sigma_m**2
+        noise = self._robust(gtsam.noiseModel.Gaussian.Covariance(_block_cov(cov, trans_cov)))
+        measured = gtsam.Pose3(gtsam.Rot3(np.asarray(R, dtype=np.float64)), t_guess)
+        self._add(gtsam.BetweenFactorPose3(X(i), X(j), measured, noise))
+
+    def add_gravity(
+        self,
+        i: int,
+        g_dir_in_body: np.ndarray,
+        sigma_rad: float,
+        g_dir_in_world: np.ndarray = WORLD_GRAVITY_DIR,
+    ) -> None:
+        """Roll and pitch of pose i: the gravity measured in the body, rotated, points down."""
+        noise = self._robust(gtsam.noiseModel.Isotropic.Sigma(2, sigma_rad))
+        n_ref = gtsam.Unit3(np.asarray(g_dir_in_world, dtype=np.float64))
+        b_meas = gtsam.Unit3(np.asarray(g_dir_in_body, dtype=np.float64))
+        self._add(gtsam.AttitudeFactorPose3(X(i), n_ref, noise, b_meas))
+
+    def add_imu_preintegrated(
+        self,
+        i: int,
+        j: int,
+        pim: gtsam.PreintegratedImuMeasurements,
+        bias_rw_sigmas: np.ndarray = BIAS_RW_SIGMAS,
+    ) -> None:
+        """Full-IMU mode: an ImuFactor between scans i and j with velocity V and bias B states."""
+        if not self._values.exists(V(i)):
+            v0 = np.zeros(3)
+            self._insert(V(i), v0)
+            self._insert(B(i), gtsam.imuBias.ConstantBias())
+            vel_noise = gtsam.noiseModel.Isotropic.Sigma(3, VELOCITY_PRIOR_SIGMA_M_S)
+            self._add(gtsam.PriorFactorVector(V(i), v0, vel_noise))
+            bias_noise = gtsam.noiseModel.Diagonal.Sigmas(np.array(BIAS_PRIOR_SIGMAS))
+            self._add(gtsam.PriorFactorConstantBias(B(i), gtsam.imuBias.ConstantBias(), bias_noise))
+        if not self._values.exists(V(j)):
+            Ti, Tj = self._guess(i), self._guess(j)
+            dt = max(pim.deltaTij(), 1e-6)
+            self._insert(V(j), (Tj[:3, 3] - Ti[:3, 3]) / dt)
+            self._insert(B(j), self._current().atConstantBias(B(i)))
+        self._add(gtsam.ImuFactor(X(i), V(i), X(j), V(j), B(i), pim))
+        sig = np.asarray(bias_rw_sigmas, dtype=np.float64) * np.sqrt(max(pim.deltaTij(), 1e-6))
+        self._add(
+            gtsam.BetweenFactorConstantBias(
+                B(i), B(j), gtsam.imuBias.ConstantBias(), gtsam.noiseModel.Diagonal.Sigmas(sig)
+            )
+        )
+
+    # -- solving ---------------------------------------------------------------------------
+
+    def update(self) -> None:
+        """Incremental mode: hand the factors and poses added since the last call to iSAM2."""
+        if self._isam is None:
+            raise RuntimeError("update() needs mode='incremental'")
+        if self._new_factors.size() == 0 and self._new_values.size() == 0:
+            return
+        self._isam.update(self._new_factors, self._new_values)
+        self._new_factors = gtsam.NonlinearFactorGraph()
+        self._new_values = gtsam.Values()
+        self._stale = True
+
+    def optimize(self) -> dict:
+        """Solve with Levenberg-Marquardt; in incremental mode, from the iSAM2 estimate."""
+        start = time.perf_counter()
+        initial_error = self._graph.error(self._current())
+        if self._isam is not None:
+            # The iSAM2 estimate is the online preview; relinearisation thresholds leave it a
+            # few mm from the optimum, so the final answer polishes it with batch LM.
+            self.update()
+            self._current()
+        params = gtsam.LevenbergMarquardtParams()
+        params.setMaxIterations(self.max_iterations)
+        optimizer = gtsam.LevenbergMarquardtOptimizer(self._graph, self._values, params)
+        self._values = optimizer.optimize()
+        iterations = optimizer.iterations()
+        info = {
+            "mode": self.mode,
+            "iterations": int(iterations),
+            "initial_error": float(initial_error),
+            "final_error": float(self._graph.error(self._values)),
+            "time_s": time.perf_counter() - start,
+            "poses": len(self._indices),
+            "factors": int(self._graph.size()),
+        }
+        log.info("pose graph: %s", info)
+        return info
+
+    # -- results ---------------------------------------------------------------------------
+
+    def indices(self) -> list[int]:
+        """Scan indices of the poses, in the order poses() returns them."""
+        return sorted(self._indices)
+
+    def poses(self) -> np.ndarray:
+        """Current estimate of every pose, (K, 4, 4) float64 in index order."""
+        values = self._current()
+        return np.stack([values.atPose3(X(i)).matrix() for i in self.indices()])
+
+    def marginal_covariances(self) -> np.ndarray:
+        """Marginal covariances (K, 6, 6): rotation rad then translation m, body frame."""
+        if self._isam is not None:
+            self.update()
+            return np.stack([self._isam.marginalCovariance(X(i)) for i in self.indices()])
+        marginals = gtsam.Marginals(self._graph, self._values)
+        return np.stack([marginals.marginalCovariance(X(i)) for i in self.indices()])
+
+    def __len__(self) -> int:
+        return len(self._indices)
+
+    # -- internals -------------------------------------------------------------------------
+
+    def _robust(self, base: gtsam.noiseModel.Base) -> gtsam.noiseModel.Base:
+        if self.robust_kernel == "none":
+            return base
+        if self.robust_kernel == "huber":
+            kernel = gtsam.noiseModel.mEstimator.Huber.Create(self.robust_threshold)
+        else:
+            kernel = gtsam.noiseModel.mEstimator.Cauchy.Create(self.robust_threshold)
+        return gtsam.noiseModel.Robust.Create(kernel, base)
+
+    def _add(self, factor: gtsam.NonlinearFactor) -> None:
+        self._graph.add(factor)
+        if self._isam is not None:
+            self._new_factors.add(factor)
+
+    def _insert(self, key: int, value: object) -> None:
+        self._values.insert(key, value)
+        if self._isam is not None:
+            self._new_values.insert(key, value)
+
+    def _current(self) -> gtsam.Values:
+        """The latest estimate; in incremental mode, iSAM2's merged with not-yet-given guesses."""
+        if self._isam is not None and self._stale:
+            estimate = self._isam.calculateEstimate()
+            estimate.insert(self._new_values)
+            self._values = estimate
+            self._stale = False
+        return self._values
+
+    def _guess(self, i: int) -> np.ndarray:
+        if not self._values.exists(X(i)):
+            raise ValueError(f"pose {i} must be added (add_pose) before its factors")
+        # The cached guess, not iSAM2's estimate: recomputing that per factor is O(K).
+        return self._values.atPose3(X(i)).matrix()
+
+    def _relative_rotation(self, i: int, j: int) -> np.ndarray:
+        Ti, Tj = self._guess(i), self._guess(j)
+        return Ti[:3, :3].T @ Tj[:3, :3]

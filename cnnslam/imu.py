@@ -1,0 +1,190 @@
+# SPDX-License-Identifier: MIT
+"""Gyro and accelerometer between scan stamps: relative rotations, gravity, bias, gaps."""
+
+from __future__ import annotations
+
+import gtsam
+import numpy as np
+
+from cnnslam.errors import CnnSlamError
+from cnnslam.geometry import skew, so3_exp
+from cnnslam.types import ImuSamples
+
+GRAVITY_M_S2 = 9.80665
+STATIC_GYRO_STD_RAD_S = 0.02  # above this spread of the gyro the platform is not still
+STATIC_ACCEL_STD_M_S2 = 0.2
+GYRO_NOISE_RAD_S_SQRT_HZ = 1.7e-4
+NS = 1e-9
+
+
+class ImuCoverageError(CnnSlamError):
+    """The IMU stream does not cover the requested interval."""
+
+
+def _right_jacobian(phi: np.ndarray) -> np.ndarray:
+    """Right Jacobian of SO(3) at rotation vector phi."""
+    theta = float(np.linalg.norm(phi))
+    K = skew(phi)
+    if theta < 1e-6:
+        return np.eye(3) - 0.5 * K
+    return (
+        np.eye(3) - (1 - np.cos(theta)) / theta**2 * K + (theta - np.sin(theta)) / theta**3 * K @ K
+    )
+
+
+def _samples_between(
+    stamp_ns: np.ndarray, data: np.ndarray, t0_ns: int, t1_ns: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s from t0) and values on [t0, t1], the ends interpolated linearly."""
+    if len(stamp_ns) < 2 or t0_ns < stamp_ns[0] or t1_ns > stamp_ns[-1]:
+        raise ImuCoverageError(
+            f"IMU covers [{stamp_ns[0] if len(stamp_ns) else 'none'}, "
+            f"{stamp_ns[-1] if len(stamp_ns) else 'none'}] ns, asked for [{t0_ns}, {t1_ns}]"
+        )
+    inside = (stamp_ns > t0_ns) & (stamp_ns < t1_ns)
+    t = np.concatenate([[t0_ns], stamp_ns[inside], [t1_ns]]).astype(np.int64)
+    ts = (t - t0_ns) * NS
+    ref = (stamp_ns - t0_ns) * NS
+    values = np.stack([np.interp(ts, ref, data[:, k]) for k in range(data.shape[1])], axis=1)
+    return ts, values
+
+
+def estimate_gyro_bias(
+    imu: ImuSamples,
+    window_s: float = 1.0,
+    gyro_std_max_rad_s: float = STATIC_GYRO_STD_RAD_S,
+    accel_std_max_m_s2: float = STATIC_ACCEL_STD_M_S2,
+) -> np.ndarray | None:
+    """Mean gyro over the leading window when the platform is still there, else None."""
+    if len(imu) < 2:
+        return None
+    sel = imu.stamp_ns <= imu.stamp_ns[0] + int(window_s / NS)
+    if sel.sum() < 10 or imu.stamp_ns[sel][-1] - imu.stamp_ns[0] < 0.5 * window_s / NS:
+        return None
+    gyro, accel = imu.gyro[sel], imu.accel[sel]
+    if gyro.std(axis=0).max() > gyro_std_max_rad_s or accel.std(axis=0).max() > accel_std_max_m_s2:
+        return None
+    return gyro.mean(axis=0)
+
+
+def integrate_rotation(
+    imu: ImuSamples,
+    t0_ns: int,
+    t1_ns: int,
+    bias: np.ndarray | None = None,
+    gyro_noise_rad_s_sqrt_hz: float = GYRO_NOISE_RAD_S_SQRT_HZ,
+    extrinsic_R: np.ndarray | None = None,
+    time_offset_s: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation of the LiDAR at t1 in its frame at t0 and its covariance (rad^2, right-perturbed).
+
+    extrinsic_R rotates IMU vectors into the LiDAR frame; t_imu = t_lidar + time_offset_s.
+    """
+    off = int(round(time_offset_s / NS))
+    ts, gyro = _samples_between(imu.stamp_ns, imu.gyro, t0_ns + off, t1_ns + off)
+    if bias is not None:
+        gyro = gyro - bias
+    R = np.eye(3)
+    cov = np.zeros((3, 3))
+    sigma2 = gyro_noise_rad_s_sqrt_hz**2
+    for k in range(len(ts) - 1):
+        dt = ts[k + 1] - ts[k]
+        if dt <= 0:
+            continue
+        # Midpoint rate: exact for rates that vary linearly between samples.
+        phi = 0.5 * (gyro[k] + gyro[k + 1]) * dt
+        dR = so3_exp(phi)
+        Jr = _right_jacobian(phi)
+        # Forster et al. preintegration: noise of density sigma adds sigma^2 dt per step,
+        # the earlier error is carried into the new frame by dR^T.
+        cov = dR.T @ cov @ dR + sigma2 * dt * Jr @ Jr.T
+        R = R @ dR
+    if extrinsic_R is not None:
+        R_LI = np.asarray(extrinsic_R, dtype=np.float64)
+        R = R_LI @ R @ R_LI.T
+        cov = R_LI @ cov @ R_LI.T
+    return R, cov
+
+
+def gravity_direction(
+    imu: ImuSamples,
+    t_ns: int,
+    window_s: float = 0.05,
+    tolerance_m_s2: float = 0.3,
+    gravity_m_s2: float = GRAVITY_M_S2,
+    extrinsic_R: np.ndarray | None = None,
+    time_offset_s: float = 0.0,
+) -> np.ndarray | None:
+    """Unit direction of gravity (down) in the LiDAR frame at t, or None while accelerating."""
+    t = t_ns + int(round(time_offset_s / NS))
+    half = int(0.5 * window_s / NS)
+    sel = (imu.stamp_ns >= t - half) & (imu.stamp_ns <= t + half)
+    if not sel.any():
+        return None
+    # The accelerometer measures specific force: at rest it points up, against gravity.
+    a = imu.accel[sel].mean(axis=0)
+    norm = float(np.linalg.norm(a))
+    if abs(norm - gravity_m_s2) > tolerance_m_s2:
+        return None
+    g = -a / norm
+    if extrinsic_R is not None:
+        g = np.asarray(extrinsic_R, dtype=np.float64) @ g
+    return g
+
+
+def find_gaps(imu: ImuSamples, t0_ns: int, t1_ns: int, max_gap_s: float = 0.05) -> bool:
+    """True when [t0, t1] has a hole longer than max_gap_s, the ends of the stream included."""
+    if len(imu) == 0:
+        return True
+    inside = imu.stamp_ns[(imu.stamp_ns >= t0_ns) & (imu.stamp_ns <= t1_ns)]
+    before = imu.stamp_ns[imu.stamp_ns < t0_ns]
+    after = imu.stamp_ns[imu.stamp_ns > t1_ns]
+    # The samples just outside the interval count: they bracket its ends for interpolation.
+    edges = np.concatenate([before[-1:], inside, after[:1]]).astype(np.int64)
+    if len(edges) < 2 or edges[0] > t0_ns or edges[-1] < t1_ns:
+        return True
+    return bool(np.diff(edges).max() * NS > max_gap_s)
+
+
+def preintegration_params(
+    gravity_m_s2: float = GRAVITY_M_S2,
+    gyro_noise_rad_s_sqrt_hz: float = GYRO_NOISE_RAD_S_SQRT_HZ,
+    accel_noise_m_s2_sqrt_hz: float = 2.0e-3,
+    T_lidar_imu: np.ndarray | None = None,
+    gravity_dir_world: np.ndarray = (0.0, 0.0, -1.0),
+) -> gtsam.PreintegrationParams:
+    """gtsam preintegration settings; the body is the LiDAR, the sensor the IMU."""
+    params = gtsam.PreintegrationParams(
+        gravity_m_s2 * np.asarray(gravity_dir_world, dtype=np.float64)
+    )
+    params.setGyroscopeCovariance(np.eye(3) * gyro_noise_rad_s_sqrt_hz**2)
+    params.setAccelerometerCovariance(np.eye(3) * accel_noise_m_s2_sqrt_hz**2)
+    params.setIntegrationCovariance(np.eye(3) * 1e-8)  # Euler integration error, m^2/s^2
+    if T_lidar_imu is not None:
+        params.setBodyPSensor(gtsam.Pose3(np.asarray(T_lidar_imu, dtype=np.float64)))
+    return params
+
+
+def preintegrate(
+    imu: ImuSamples,
+    t0_ns: int,
+    t1_ns: int,
+    params: gtsam.PreintegrationParams,
+    bias: np.ndarray | None = None,
+    time_offset_s: float = 0.0,
+) -> gtsam.PreintegratedImuMeasurements:
+    """Accel and gyro between two scan stamps, preintegrated for an ImuFactor (full-IMU mode).
+
+    bias (6,) is accel m/s^2 then gyro rad/s, the linearisation point of the preintegration.
+    """
+    off = int(round(time_offset_s / NS))
+    data = np.hstack([imu.accel, imu.gyro])
+    ts, values = _samples_between(imu.stamp_ns, data, t0_ns + off, t1_ns + off)
+    b = np.zeros(6) if bias is None else np.asarray(bias, dtype=np.float64)
+    pim = gtsam.PreintegratedImuMeasurements(params, gtsam.imuBias.ConstantBias(b[:3], b[3:]))
+    for k in range(len(ts) - 1):
+        dt = ts[k + 1] - ts[k]
+        if dt > 0:
+            mid = 0.5 * (values[k] + values[k + 1])
+            pim.integrateMeasurement(mid[:3], mid[3:], dt)
+    return pim

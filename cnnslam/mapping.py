@@ -1,0 +1,151 @@
+# SPDX-License-Identifier: MIT
+"""Motion compensation of sweeps and a bounded voxel map of the registered scans."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from cnnslam.geometry import so3_log, transform_points
+
+log = logging.getLogger(__name__)
+
+KEY_BITS = 21  # per axis: +-2^20 voxels, 209 km at 0.2 m
+KEY_OFFSET = 1 << (KEY_BITS - 1)
+KEY_MASK = (1 << KEY_BITS) - 1
+MIN_FLUSH_POINTS = 1_000_000  # pending points merged at once, at least
+
+
+def _rotate_by_vectors(phi: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula applied row by row: Exp(phi[k]) p[k]."""
+    theta = np.linalg.norm(phi, axis=1, keepdims=True)
+    safe = np.where(theta > 1e-12, theta, 1.0)
+    k = phi / safe
+    cos, sin = np.cos(theta), np.sin(theta)
+    kxp = np.cross(k, p)
+    kdp = np.sum(k * p, axis=1, keepdims=True)
+    return p * cos + kxp * sin + k * kdp * (1.0 - cos)
+
+
+def deskew(
+    xyz: np.ndarray,
+    point_time_s: np.ndarray,
+    motion: np.ndarray,
+    scan_period_s: float = 0.1,
+) -> np.ndarray:
+    """Points measured during the sweep, expressed in the sensor frame at the scan stamp.
+
+    motion is T_prev_to_curr (4, 4), the relative pose over one scan period, or a body twist
+    (6,) of angular (rad/s) then linear (m/s) velocity. Constant velocity: the sensor at time t
+    relative to the stamp sits at (Exp(w t), v t), as geometry.interpolate_pose models it.
+    """
+    motion = np.asarray(motion, dtype=np.float64)
+    if motion.shape == (4, 4):
+        w = so3_log(motion[:3, :3]) / scan_period_s
+        v = motion[:3, 3] / scan_period_s
+    elif motion.shape == (6,):
+        w, v = motion[:3], motion[3:]
+    else:
+        raise ValueError(f"motion must be a (4, 4) pose or a (6,) twist, got shape {motion.shape}")
+    t = np.asarray(point_time_s, dtype=np.float64)[:, None]
+    p = np.asarray(xyz, dtype=np.float64)
+    out = _rotate_by_vectors(w[None, :] * t, p) + v[None, :] * t
+    return out.astype(np.asarray(xyz).dtype, copy=False)
+
+
+def voxel_keys(xyz: np.ndarray, voxel_size_m: float) -> np.ndarray:
+    """One int64 per point naming its voxel; points beyond the key range get -1."""
+    idx = np.floor(xyz / voxel_size_m).astype(np.int64) + KEY_OFFSET
+    ok = np.all((idx >= 0) & (idx <= KEY_MASK), axis=1)
+    keys = (idx[:, 0] << (2 * KEY_BITS)) | (idx[:, 1] << KEY_BITS) | idx[:, 2]
+    return np.where(ok, keys, -1)
+
+
+class VoxelMap:
+    """The first point seen in each voxel, in world coordinates, with a hard bound on its size.
+
+    Scans are deduplicated on arrival and queued; the queue is merged into the key-sorted map
+    once it holds as many points as a quarter of the map, so adding is O(scan) amortised.
+    """
+
+    def __init__(
+        self,
+        voxel_size_m: float = 0.2,
+        max_points: int = 20_000_000,
+        min_range_m: float = 2.0,
+        max_range_m: float = 80.0,
+    ) -> None:
+        self.voxel_size_m = voxel_size_m
+        self.max_points = max_points
+        self.min_range_m = min_range_m
+        self.max_range_m = max_range_m
+        self._keys = np.empty(0, np.int64)  # sorted
+        self._xyz = np.empty((0, 3), np.float32)
+        self._intensity = np.empty(0, np.float32)
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._pending_points = 0
+        self._full_warned = False
+
+    def add_scan(
+        self, xyz_sensor: np.ndarray, intensity: np.ndarray | None, T_world_sensor: np.ndarray
+    ) -> None:
+        """Range-gate a scan in the sensor frame, move it into the world and queue its voxels."""
+        xyz_sensor = np.asarray(xyz_sensor)
+        r = np.linalg.norm(xyz_sensor, axis=1)
+        keep = (r >= self.min_range_m) & (r <= self.max_range_m)
+        xyz = transform_points(np.asarray(T_world_sensor, np.float64), xyz_sensor[keep])
+        inten = (
+            np.zeros(int(keep.sum()), np.float32)
+            if intensity is None
+            else np.asarray(intensity, np.float32)[keep]
+        )
+        keys = voxel_keys(xyz, self.voxel_size_m)
+        keys, first = np.unique(keys, return_index=True)
+        valid = keys >= 0
+        keys, first = keys[valid], first[valid]
+        self._pending.append((keys, xyz[first].astype(np.float32), inten[first]))
+        self._pending_points += len(keys)
+        if self._pending_points >= max(MIN_FLUSH_POINTS, len(self._keys) // 4):
+            self._flush()
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Map points (M, 3) float32 in the world frame and their intensity (M,) float32."""
+        self._flush()
+        return self._xyz, self._intensity
+
+    def __len__(self) -> int:
+        self._flush()
+        return int(self._keys.shape[0])
+
+    def _flush(self) -> None:
+        """Merge the queued scans into the sorted map, keeping the first point of each voxel."""
+        if not self._pending:
+            return
+        keys = np.concatenate([p[0] for p in self._pending])
+        xyz = np.concatenate([p[1] for p in self._pending])
+        inten = np.concatenate([p[2] for p in self._pending])
+        self._pending, self._pending_points = [], 0
+        # np.unique's first index is the earliest arrival, so "first point wins" holds in time.
+        keys, first = np.unique(keys, return_index=True)
+        pos = np.searchsorted(self._keys, keys)
+        known = np.zeros(len(keys), bool)
+        inside = pos < len(self._keys)
+        known[inside] = self._keys[pos[inside]] == keys[inside]
+        new = ~known
+        keys, first, pos = keys[new], first[new], pos[new]
+        room = self.max_points - len(self._keys)
+        if len(keys) > room:
+            if not self._full_warned:
+                log.warning(
+                    "voxel map is full (%d points): new voxels are skipped", self.max_points
+                )
+                self._full_warned = True
+            # Keep the voxels that arrived first.
+            chosen = np.sort(np.argsort(first, kind="stable")[: max(room, 0)])
+            keys, first, pos = keys[chosen], first[chosen], pos[chosen]
+        if len(keys) == 0:
+            return
+        self._keys = np.insert(self._keys, pos, keys)
+        self._xyz = np.insert(self._xyz, pos, xyz[first], axis=0)
+        self._intensity = np.insert(self._intensity, pos, inten[first])

@@ -1,0 +1,137 @@
+# SPDX-License-Identifier: MIT
+"""Three- and five-pose graphs with known answers."""
+
+import numpy as np
+import pytest
+
+from cnnslam.geometry import make_pose, relative, rpy_to_matrix
+from cnnslam.graph import PoseGraph
+
+SIGMA_T_M = 0.01
+SIGMA_R_RAD = 1e-3
+
+
+def _truth(n: int = 3) -> list[np.ndarray]:
+    Ts = [np.eye(4)]
+    for k in range(1, n):
+        step = make_pose(rpy_to_matrix(0.02 * k, -0.01, 0.1), np.array([1.0, 0.2 * k, 0.05]))
+        Ts.append(Ts[-1] @ step)
+    return Ts
+
+
+def _graph(Ts, mode="batch", kernel="huber", outlier=None, skip=False, guess_noise=0.0):
+    rng = np.random.default_rng(1)
+    g = PoseGraph(mode=mode, robust_kernel=kernel)
+    cov_t, cov_r = np.eye(3) * SIGMA_T_M**2, np.eye(3) * SIGMA_R_RAD**2
+    for i, T in enumerate(Ts):
+        guess = (
+            T
+            if i == 0
+            else T
+            @ make_pose(
+                rpy_to_matrix(*rng.normal(0, guess_noise, 3)), rng.normal(0, 5 * guess_noise, 3)
+            )
+        )
+        g.add_pose(i, guess)
+        pairs = [(i - 1, i)] + ([(i - 2, i)] if skip and i >= 2 else [])
+        for a, b in pairs if i else []:
+            rel = relative(Ts[a], Ts[b])
+            t = rel[:3, 3] + (outlier if (a, b) == (0, 1) and outlier is not None else 0.0)
+            g.add_translation(a, b, t, cov_t)
+            g.add_rotation(a, b, rel[:3, :3], cov_r)
+        if mode == "incremental":
+            g.update()
+    return g
+
+
+def _opt(g):
+    g.optimize()
+    return g.poses()
+
+
+def _err(P, Ts):
+    return max(np.abs(P[k] - Ts[k]).max() for k in range(len(Ts)))
+
+
+def test_exact_measurements_give_exact_trajectory():
+    Ts = _truth(3)
+    g = _graph(Ts)
+    info = g.optimize()
+    assert info["final_error"] < 1e-10
+    assert _err(g.poses(), Ts) < 1e-6
+
+
+def test_translation_and_rotation_factors_determine_poses_from_bad_guesses():
+    Ts = _truth(3)
+    g = _graph(Ts, guess_noise=0.1)
+    assert _err(g.poses(), Ts) > 0.1
+    g.optimize()
+    assert _err(g.poses(), Ts) < 1e-6
+
+
+def test_outlier_translation_is_downweighted_by_huber():
+    Ts = _truth(5)
+    outlier = np.array([5.0, 0.0, 0.0])
+    err = {
+        k: _err(_opt(_graph(Ts, kernel=k, outlier=outlier, skip=True)), Ts)
+        for k in ("none", "huber", "cauchy")
+    }
+    assert err["none"] > 0.5  # least squares spreads the 5 m blunder over the trajectory
+    assert err["huber"] < 0.25 * err["none"]
+    assert err["cauchy"] < 0.05
+
+
+def test_incremental_matches_batch():
+    Ts = _truth(5)
+    batch = _graph(Ts, guess_noise=0.05, skip=True, outlier=np.array([0.05, 0, 0]))
+    batch.optimize()
+    inc = _graph(
+        Ts, mode="incremental", guess_noise=0.05, skip=True, outlier=np.array([0.05, 0, 0])
+    )
+    preview = inc.poses()  # iSAM2's online estimate, within its relinearisation threshold
+    assert np.abs(preview - batch.poses()).max() < 0.02
+    inc.optimize()
+    assert np.abs(inc.poses() - batch.poses()).max() < 1e-6
+
+
+def test_gravity_factor_fixes_roll_and_pitch():
+    tilt = rpy_to_matrix(0.1, -0.05, 0.3)
+    g = PoseGraph(prior_sigma_rad=1.0)  # a loose prior: gravity must pull roll and pitch
+    g.add_pose(0, np.eye(4))
+    g.add_gravity(0, tilt.T @ np.array([0.0, 0.0, -1.0]), sigma_rad=1e-3)
+    g.optimize()
+    R = g.poses()[0][:3, :3]
+    down = np.array([0.0, 0.0, -1.0])
+    np.testing.assert_allclose(R @ (tilt.T @ down), down, atol=1e-6)
+
+
+def test_marginals_shape_and_bad_arguments():
+    g = _graph(_truth(3))
+    g.optimize()
+    assert g.marginal_covariances().shape == (3, 6, 6)
+    with pytest.raises(ValueError):
+        PoseGraph(robust_kernel="tukey")
+    with pytest.raises(ValueError):
+        g.add_translation(0, 7, np.zeros(3), np.eye(3))
+
+
+def test_full_imu_factor_with_translations():
+    import gtsam
+
+    from cnnslam.imu import preintegrate, preintegration_params
+    from cnnslam.types import ImuSamples
+
+    # Constant velocity 2 m/s along x, level: the accelerometer reads +g up.
+    stamps = np.arange(0, 301) * 1_000_000  # 1 kHz for 0.3 s
+    imu = ImuSamples(stamps, np.zeros((301, 3)), np.tile([0.0, 0.0, 9.80665], (301, 1)))
+    params = preintegration_params()
+    g = PoseGraph()
+    for i in range(4):
+        g.add_pose(i, make_pose(t=np.array([0.2 * i + 0.03, 0.0, 0.0])) if i else np.eye(4))
+    for i in range(3):
+        pim = preintegrate(imu, i * 100_000_000, (i + 1) * 100_000_000, params)
+        assert isinstance(pim, gtsam.PreintegratedImuMeasurements)
+        g.add_imu_preintegrated(i, i + 1, pim)
+        g.add_translation(i, i + 1, np.array([0.2, 0.0, 0.0]), np.eye(3) * SIGMA_T_M**2)
+    g.optimize()
+    np.testing.assert_allclose(g.poses()[:, :3, 3], [[0.2 * i, 0, 0] for i in range(4)], atol=1e-4)
