@@ -1,0 +1,179 @@
+# SPDX-License-Identifier: MIT
+"""Encoding of a LiDAR sweep into the paper's 2D matrix (Velas et al. 2018, Sec. III-A).
+
+Each cell (row = laser ring, column = polar cone of R degrees) holds three channels: the mean
+height of its points divided by H, the log of their mean horizontal depth, and their mean
+intensity. Empty cells are filled by linear interpolation between the nearest filled cells of
+the same row (wrapping at 360 deg); a ring without any point stays 0.
+
+Conventions. Our frame is REP-103 (x forward, y left, z up). The paper writes points as
+(right, down, front): its height p^y is our -z, its depth ||p^x, p^z|| is our hypot(x, y), its
+polar cone angle is our azimuth atan2(y, x). We keep height positive up (channel 0 = z / H), the
+sign only flips the learned weights. Row r holds ring r (row 0 = lowest beam). Column
+c = floor((azimuth_deg + 180) / R) covers azimuth [cR - 180, (c+1)R - 180): column 0 looks
+backwards, columns grow counter-clockwise, so a rotation of the points by +a about z is a shift of
+the columns by +a/R (np.roll along axis 2).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from cnnslam.errors import InputError
+from cnnslam.geometry import rot_x, rot_y, rot_z
+from cnnslam.types import Scan
+
+log = logging.getLogger(__name__)
+
+N_CHANNELS = 3  # height, log depth, intensity
+
+
+@dataclass(frozen=True)
+class EncoderSettings:
+    """Everything that fixes the layout of an encoded matrix (stored in checkpoints)."""
+
+    n_rings: int
+    resolution_deg: float = 1.0  # R: width of a polar cone
+    height_norm_m: float = 3.0  # H
+    min_depth_m: float = 1.0  # horizontal depth floor before the log
+
+    @property
+    def cols(self) -> int:
+        return int(round(360.0 / self.resolution_deg))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class Encoder:
+    """Scan -> float32 matrix [3, n_rings, round(360 / R)] (paper Sec. III-A)."""
+
+    def __init__(
+        self,
+        n_rings: int,
+        resolution_deg: float = 1.0,
+        height_norm_m: float = 3.0,
+        min_depth_m: float = 1.0,
+    ) -> None:
+        if n_rings < 1 or resolution_deg <= 0 or height_norm_m <= 0 or min_depth_m <= 0:
+            raise ValueError(
+                f"encoder needs n_rings >= 1 and positive R, H, min depth; got {n_rings}, "
+                f"{resolution_deg}, {height_norm_m}, {min_depth_m}"
+            )
+        self.settings = EncoderSettings(n_rings, resolution_deg, height_norm_m, min_depth_m)
+
+    @classmethod
+    def from_settings(cls, settings: EncoderSettings | dict) -> Encoder:
+        s = settings if isinstance(settings, dict) else settings.to_dict()
+        return cls(**s)
+
+    @property
+    def n_rings(self) -> int:
+        return self.settings.n_rings
+
+    @property
+    def cols(self) -> int:
+        return self.settings.cols
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return (N_CHANNELS, self.n_rings, self.cols)
+
+    def encode_scan(self, scan: Scan) -> np.ndarray:
+        """The scan's matrix; its `ring` must be filled (see cnnslam.lidar.rings)."""
+        if scan.ring is None:
+            raise InputError("scan has no ring indices: fill them before encoding")
+        return self.encode(scan.xyz, scan.intensity, scan.ring)
+
+    def encode(self, xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray) -> np.ndarray:
+        """Points (N, 3), intensities (N,), ring indices (N,) -> matrix [3, rings, cols]."""
+        s = self.settings
+        rows, cols = s.n_rings, s.cols
+        xyz = np.asarray(xyz, dtype=np.float32)
+        z = xyz[:, 2]
+        ring = np.asarray(ring)
+        intensity = np.asarray(intensity, dtype=np.float32)
+        depth = np.sqrt(xyz[:, 0] * xyz[:, 0] + xyz[:, 1] * xyz[:, 1])
+        # Column floor((azimuth + 180 deg) / R); azimuth +180 deg is the same cone as -180 deg.
+        col = ((np.arctan2(xyz[:, 1], xyz[:, 0]) + np.pi) * (cols / (2 * np.pi))).astype(np.int32)
+        col[col >= cols] -= cols
+        ok = (ring >= 0) & (ring < rows) & np.isfinite(depth) & np.isfinite(z)
+        if not ok.all():
+            log.debug("encoder dropped %d points (ring out of range or not finite)", (~ok).sum())
+            col, ring, z, depth, intensity = col[ok], ring[ok], z[ok], depth[ok], intensity[ok]
+        flat = ring.astype(np.int32) * cols + col
+        size = rows * cols
+        count = np.bincount(flat, minlength=size)
+        filled = count > 0
+        inv = np.divide(1.0, count, out=np.zeros(size), where=filled)
+        out = np.empty((N_CHANNELS, size), dtype=np.float32)
+        out[0] = np.bincount(flat, weights=z, minlength=size) * (inv / s.height_norm_m)
+        mean_depth = np.bincount(flat, weights=np.maximum(depth, s.min_depth_m), minlength=size)
+        mean_depth *= inv
+        out[1] = np.log(mean_depth, out=mean_depth, where=filled)
+        out[2] = np.bincount(flat, weights=intensity, minlength=size) * inv
+        out = out.reshape(N_CHANNELS, rows, cols)
+        return fill_rows(out, filled.reshape(rows, cols))
+
+
+def fill_rows(m: np.ndarray, filled: np.ndarray) -> np.ndarray:
+    """Empty cells linearly interpolated from the nearest filled cells of their row, wrapping."""
+    rows, cols = filled.shape
+    idx = np.broadcast_to(np.arange(cols, dtype=np.int32), (rows, cols))
+    has = filled.any(axis=1)
+    first = np.argmax(filled, axis=1).astype(np.int32)
+    last = (cols - 1 - np.argmax(filled[:, ::-1], axis=1)).astype(np.int32)
+    # Previous filled column (wrapping: before the first one comes the last one, minus cols).
+    prev = np.maximum.accumulate(np.where(filled, idx, -1), axis=1)
+    # Next filled column (after the last one comes the first one, plus cols).
+    nxt = np.minimum.accumulate(np.where(filled, idx, 2 * cols)[:, ::-1], axis=1)[:, ::-1]
+    r, c = np.nonzero(~filled & has[:, None])
+    p, n = prev[r, c], nxt[r, c]
+    p = np.where(p < 0, last[r] - cols, p)
+    n = np.where(n >= 2 * cols, first[r] + cols, n)
+    w = ((c - p) / (n - p)).astype(np.float32)
+    flat = m.reshape(m.shape[0], -1)
+    base = r * cols
+    out = m.copy()
+    out.reshape(m.shape[0], -1)[:, base + c] = (
+        flat[:, base + p % cols] * (1.0 - w) + flat[:, base + n % cols] * w
+    )
+    return out
+
+
+def rotated_encodings(
+    encoder: Encoder,
+    xyz: np.ndarray,
+    intensity: np.ndarray,
+    ring: np.ndarray,
+    axis: str,
+    angles_rad: np.ndarray,
+) -> np.ndarray:
+    """Matrices [K, 3, rings, cols] of the cloud rotated by each angle about x, y or z (Sec. III-C).
+
+    About z (vertical) a rotation by a whole number of cones is a column shift, so the cloud is
+    encoded once per distinct sub-cone remainder and shifted. About x or y the rotated cloud is
+    re-encoded for every angle (slower); each point keeps its ring index, i.e. the candidate
+    shows how the same laser returns would look from the rotated sensor.
+    """
+    angles_rad = np.asarray(angles_rad, dtype=np.float64)
+    xyz = np.asarray(xyz, dtype=np.float64)
+    out = np.empty((len(angles_rad),) + encoder.shape, dtype=np.float32)
+    if axis == "z":
+        step = np.radians(encoder.settings.resolution_deg)
+        shifts = np.round(angles_rad / step).astype(np.int64)
+        rems = np.round(angles_rad - shifts * step, 9)
+        for rem in np.unique(rems):
+            base = encoder.encode(xyz @ rot_z(rem).T if rem else xyz, intensity, ring)
+            for k in np.nonzero(rems == rem)[0]:
+                out[k] = np.roll(base, shifts[k], axis=2)
+        return out
+    rot = {"x": rot_x, "y": rot_y}.get(axis)
+    if rot is None:
+        raise ValueError(f"axis must be x, y or z, found {axis!r}")
+    for k, a in enumerate(angles_rad):
+        out[k] = encoder.encode(xyz @ rot(a).T, intensity, ring)
+    return out

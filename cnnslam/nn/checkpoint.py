@@ -1,0 +1,120 @@
+# SPDX-License-Identifier: MIT
+"""Checkpoints: weights + the config that built the network + encoder settings + metadata.
+
+The file is a plain dict of tensors and JSON strings, written atomically with torch.save and read
+with torch.load(weights_only=True), so loading never unpickles arbitrary objects.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from cnnslam.errors import CheckpointError
+from cnnslam.io.atomic import atomic_write
+from cnnslam.nn.classification import ClassifierConfig, Comparator
+from cnnslam.nn.parts import NetConfig
+from cnnslam.nn.regression import OdometryNet
+
+log = logging.getLogger(__name__)
+
+FORMAT = "cnnslam-checkpoint/1"
+
+
+@dataclass
+class Checkpoint:
+    """A loaded checkpoint file."""
+
+    state_dict: dict[str, torch.Tensor]
+    net_config: dict
+    encoder: dict  # EncoderSettings.to_dict()
+    meta: dict  # training metadata: epoch, losses, data, seed...
+    optimizer: dict | None = None
+
+
+def build_network(net_config: dict) -> nn.Module:
+    """The untrained network a config describes (regression or classifier)."""
+    cfg = dict(net_config)
+    try:
+        if cfg.get("kind") == "classifier":
+            return Comparator(ClassifierConfig(**cfg))
+        return OdometryNet(NetConfig(**cfg))
+    except (TypeError, ValueError) as e:
+        raise CheckpointError(f"network config not understood: {e}") from None
+
+
+def save_checkpoint(
+    path: str | Path,
+    net: nn.Module,
+    encoder: dict,
+    meta: dict | None = None,
+    optimizer: dict | None = None,
+) -> None:
+    """Write net (with its .config), encoder settings and metadata to path atomically."""
+    net = getattr(net, "module", net)  # unwrap DistributedDataParallel
+    blob = {
+        "format": FORMAT,
+        "state_dict": {k: v.detach().cpu() for k, v in net.state_dict().items()},
+        "net_config": json.dumps(net.config.to_dict()),
+        "encoder": json.dumps(encoder),
+        "meta": json.dumps(meta or {}),
+    }
+    if optimizer is not None:
+        blob["optimizer"] = optimizer
+    with atomic_write(path, "wb") as f:
+        torch.save(blob, f)
+
+
+def load_checkpoint(path: str | Path) -> Checkpoint:
+    """Read a checkpoint file; CheckpointError if it is missing, truncated or foreign."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path}: checkpoint not found")
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as e:  # torch raises many types on corrupt or truncated files
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise CheckpointError(f"{path}: not a readable checkpoint ({msg[:120]})") from None
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: not a cnnslam checkpoint (expected format {FORMAT})")
+    try:
+        return Checkpoint(
+            state_dict=blob["state_dict"],
+            net_config=json.loads(blob["net_config"]),
+            encoder=json.loads(blob["encoder"]),
+            meta=json.loads(blob["meta"]),
+            optimizer=blob.get("optimizer"),
+        )
+    except (KeyError, TypeError, json.JSONDecodeError) as e:
+        raise CheckpointError(f"{path}: checkpoint is missing or garbles {e}") from None
+
+
+def load_weights(net: nn.Module, state: dict[str, torch.Tensor], where: str = "checkpoint") -> None:
+    """Load a state dict, turning any key or shape mismatch into a one-line CheckpointError."""
+    own = net.state_dict()
+    missing = sorted(set(own) - set(state))
+    extra = sorted(set(state) - set(own))
+    if missing or extra:
+        raise CheckpointError(
+            f"{where}: architecture mismatch: missing {missing[:3]}, unexpected {extra[:3]}"
+        )
+    for k, v in own.items():
+        if tuple(state[k].shape) != tuple(v.shape):
+            raise CheckpointError(
+                f"{where}: architecture mismatch at {k}: checkpoint {tuple(state[k].shape)}, "
+                f"network {tuple(v.shape)}"
+            )
+    net.load_state_dict(state)
+
+
+def load_network(path: str | Path) -> tuple[nn.Module, Checkpoint]:
+    """The network of a checkpoint with its weights, in eval mode."""
+    ckpt = load_checkpoint(path)
+    net = build_network(ckpt.net_config)
+    load_weights(net, ckpt.state_dict, str(path))
+    return net.eval(), ckpt

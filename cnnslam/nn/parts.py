@@ -1,0 +1,93 @@
+# SPDX-License-Identifier: MIT
+"""The shared "CNN part" of the odometry networks (paper Sec. III-B, Fig. 3).
+
+A pair of encoded frames (M_n, M_{n-k}) goes through small 3x3 convolutions, each followed by ReLU
+and 2x2 max pooling. With the default widths a 64 x 360 input ends as the paper's 45 x 8 x 64
+feature block, read as width 45 (360 / 8) x height 8 (64 / 8) x 64 channels: in torch order
+[64, 8, 45].
+
+The first convolution sees the 6 stacked channels of the pair and is linear in each frame, so we
+split its kernel into W_a (current frame) and W_b (older frame): conv([M_n, M_{n-k}]) =
+conv(M_n, W_a) + conv(M_{n-k}, W_b). Each frame's two half-responses are computed once and reused
+by every pair it takes part in, the speed trick that makes N previous frames cheap in streaming.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import torch
+from torch import nn
+
+N_IN = 3  # channels of one encoded frame
+
+
+@dataclass
+class NetConfig:
+    """Everything that fixes a network's architecture (stored in checkpoints)."""
+
+    kind: str = "t"  # "t" (CNN-t), "R" (CNN-R) or "Rt" (CNN-Rt)
+    n_previous: int = 1  # N: pairs (M_n, M_{n-k}), k = 1..N
+    n_rings: int = 64
+    cols: int = 360
+    channels: list[int] = field(default_factory=lambda: [16, 32, 64])
+    hidden: int = 128  # fully connected layer after the concatenated pair features
+    dropout: float = 0.2
+    # Outputs are learned in scaled units (m for translation, degrees for rotation) so that the
+    # targets are of order 1; predictions are divided back.
+    translation_scale: float = 1.0
+    rotation_scale: float = 57.29577951308232
+
+    @property
+    def n_outputs(self) -> int:
+        return {"t": 3, "R": 3, "Rt": 6}[self.kind]
+
+    def feature_shape(self) -> tuple[int, int, int]:
+        """[C, H, W] of one pair's features after the CNN part."""
+        h, w = self.n_rings, self.cols
+        for _ in self.channels:
+            h, w = h // 2, w // 2
+        return (self.channels[-1], h, w)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def validate(self) -> None:
+        if self.kind not in ("t", "R", "Rt"):
+            raise ValueError(f"network kind must be t, R or Rt, found {self.kind!r}")
+        if self.n_previous < 1:
+            raise ValueError(f"n_previous must be >= 1, found {self.n_previous}")
+        c, h, w = self.feature_shape()
+        if h < 1 or w < 1:
+            raise ValueError(f"input {self.n_rings}x{self.cols} too small for {self.channels}")
+
+
+class CnnPart(nn.Module):
+    """Pair features of the paper's shared CNN part, with the first layer split per frame."""
+
+    def __init__(self, channels: list[int]) -> None:
+        super().__init__()
+        c1 = channels[0]
+        self.c1 = c1
+        # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
+        self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
+        self.first_bias = nn.Parameter(torch.zeros(c1))
+        layers: list[nn.Module] = [nn.ReLU(), nn.MaxPool2d(2)]
+        for cin, cout in zip(channels[:-1], channels[1:], strict=True):
+            layers += [nn.Conv2d(cin, cout, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2)]
+        self.rest = nn.Sequential(*layers)
+
+    def frame_features(self, x: torch.Tensor) -> torch.Tensor:
+        """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
+        return self.first(x)
+
+    def pairs(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+        """Frame features of M_n and M_{n-k} ([B, 2*c1, H, W] each) -> pair features."""
+        pre = cur[:, : self.c1] + old[:, self.c1 :] + self.first_bias[:, None, None]
+        # Channels-last: CPU max pooling runs about twice as fast (measured, tools/bench_forward).
+        return self.rest(pre.contiguous(memory_format=torch.channels_last))
+
+
+def gaussian_nll(mean: torch.Tensor, log_var: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Mean negative log-likelihood of the targets under N(mean, exp(log_var)), per output."""
+    return 0.5 * (log_var + (target - mean) ** 2 * torch.exp(-log_var)).mean()

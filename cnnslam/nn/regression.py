@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: MIT
+"""CNN-t, CNN-R and CNN-Rt: odometry regression from N pairs of frames (paper Sec. III-B, Fig. 3-5).
+
+The pairs (M_n, M_{n-k}), k = 1..N, share the CNN part; their features are concatenated and a
+fully connected head regresses the motion of frame n in frame n-1 (translation in metres and/or
+rotation vector), plus a log-variance per output so that each pose-graph factor gets a
+covariance (trained with the Gaussian negative log-likelihood).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from cnnslam.nn.parts import CnnPart, NetConfig
+
+LOG_VAR_RANGE = (-14.0, 6.0)  # clamp of the predicted log-variance, in scaled units
+
+
+class OdometryNet(nn.Module):
+    """[B, N+1, 3, rings, cols] frames, oldest first and current last -> (mean, log_var)."""
+
+    def __init__(self, config: NetConfig) -> None:
+        super().__init__()
+        config.validate()
+        self.config = config
+        self.cnn = CnnPart(config.channels)
+        c, h, w = config.feature_shape()
+        self.head = nn.Sequential(
+            nn.Flatten(),
+            nn.Dropout(config.dropout),
+            nn.Linear(config.n_previous * c * h * w, config.hidden),
+            nn.ReLU(),
+            nn.Linear(config.hidden, 2 * config.n_outputs),
+        )
+
+    def forward(self, frames: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        b, n1 = frames.shape[:2]
+        feats = self.cnn.frame_features(frames.flatten(0, 1))  # each frame once
+        return self.forward_frame_features(feats.unflatten(0, (b, n1)))
+
+    def forward_frame_features(self, feats: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """[B, N+1, 2*c1, H, W] first-layer frame features -> (mean, log_var), scaled units."""
+        b, n1 = feats.shape[:2]
+        n = n1 - 1
+        if n != self.config.n_previous:
+            raise ValueError(f"expected {self.config.n_previous + 1} frames, got {n1}")
+        cur = feats[:, -1:].expand(b, n, *feats.shape[2:]).flatten(0, 1)
+        # Pair k (k = 1..N) pairs the current frame with frame n-k: index -1-k.
+        old = feats[:, :-1].flip(1).flatten(0, 1)
+        pair = self.cnn.pairs(cur, old)  # [B*N, C, h, w], ordered k = 1..N per sample
+        out = self.head(pair.unflatten(0, (b, n)))
+        mean, log_var = out.chunk(2, dim=1)
+        return mean, log_var.clamp(*LOG_VAR_RANGE)
+
+    def output_scale(self) -> torch.Tensor:
+        """Multipliers from physical units (m, rad) to the scaled outputs."""
+        c = self.config
+        t, r = [c.translation_scale] * 3, [c.rotation_scale] * 3
+        return torch.tensor({"t": t, "R": r, "Rt": t + r}[c.kind])

@@ -1,0 +1,252 @@
+# SPDX-License-Identifier: MIT
+"""Training data: logs encoded once into cached .npy matrices, with the ground-truth motions.
+
+The target of frame n is its motion in frame n-1, inv(T_{n-1}) T_n (paper Sec. III-B), from the
+log's ground truth interpolated at the scan stamps. A synthetic in-memory sequence stands in for
+logs in tests.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from cnnslam.errors import ConfigError, InputError
+from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log
+from cnnslam.lidar.encoding import Encoder
+
+log = logging.getLogger(__name__)
+
+RING_COUNTS = (16, 32, 64, 128)
+
+
+@dataclass
+class Sequence:
+    """Encoded frames of one log and the motion of each frame in the previous one."""
+
+    name: str
+    images: np.ndarray  # (F, 3, rings, cols) float32, possibly memory-mapped
+    motion: np.ndarray  # (F, 4, 4) float64; motion[0] is the identity
+
+    def __len__(self) -> int:
+        return int(self.images.shape[0])
+
+
+def _open(path: Path):
+    from cnnslam.io.registry import open_log  # io stays out of the numeric core
+
+    return open_log(path)
+
+
+def log_ring_count(path: str | Path) -> int:
+    """Rows needed for a log: its first scan's highest ring + 1, rounded up to 16/32/64/128."""
+    reader = _open(Path(path))
+    for scan in reader:
+        if scan.ring is None or len(scan) == 0:
+            raise InputError(f"{path}: scans carry no ring indices")
+        top = int(scan.ring.max()) + 1
+        return next((r for r in RING_COUNTS if r >= top), top)
+    raise InputError(f"{path}: log holds no scans")
+
+
+def _cache_key(path: Path, encoder: Encoder) -> str:
+    st = path.stat()
+    key = json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, encoder.settings.to_dict()])
+    return hashlib.sha1(key.encode()).hexdigest()[:12]
+
+
+def cache_paths(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> tuple[Path, Path]:
+    """Where the encoded frames and motions of a log are cached."""
+    path = Path(path)
+    stem = Path(cache_dir) / f"{path.stem}-{_cache_key(path, encoder)}"
+    return stem.with_suffix(".images.npy"), stem.with_suffix(".motion.npy")
+
+
+def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Sequence:
+    """The log's sequence, encoded once and cached as .npy (memory-mapped on later reads)."""
+    path = Path(path)
+    img_path, mot_path = cache_paths(path, encoder, cache_dir)
+    if img_path.is_file() and mot_path.is_file():
+        return Sequence(path.stem, np.load(img_path, mmap_mode="r"), np.load(mot_path))
+    reader = _open(path)
+    images, stamps = [], []
+    for scan in reader:
+        images.append(encoder.encode_scan(scan))
+        stamps.append(scan.stamp_ns)
+    gt = reader.ground_truth() if hasattr(reader, "ground_truth") else None
+    if hasattr(reader, "close"):
+        reader.close()
+    if gt is None or len(gt) == 0:
+        raise InputError(f"{path}: log has no ground truth to train on")
+    if len(images) < 2:
+        raise InputError(f"{path}: need at least 2 scans, found {len(images)}")
+    T = interpolate_poses(gt.stamp_ns, gt.T, np.asarray(stamps, dtype=np.int64))
+    motion = np.concatenate([np.eye(4)[None], inv_pose(T[:-1]) @ T[1:]])
+    Path(cache_dir).mkdir(parents=True, exist_ok=True)
+    _save_npy(img_path, np.stack(images))
+    _save_npy(mot_path, motion)
+    log.info("encoded %s: %d frames -> %s", path.name, len(images), img_path)
+    return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
+
+
+def _save_npy(path: Path, a: np.ndarray) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npy")
+    np.save(tmp, a)
+    os.replace(tmp, path)
+
+
+def synthetic_sequence(
+    n_frames: int, encoder: Encoder, seed: int = 0, name: str = "synthetic"
+) -> Sequence:
+    """A vehicle driving through random walls and poles, seen by an idealised LiDAR."""
+    rng = np.random.default_rng(seed)
+    world = _synthetic_world(rng, length_m=n_frames * 2.0 + 60.0)
+    # Forward speed 0.3-1.5 m per frame, a slow random yaw rate, a little lateral and vertical.
+    speed = rng.uniform(0.3, 1.5) + 0.3 * np.sin(np.arange(n_frames) / rng.uniform(5, 15))
+    yaw_rate = np.radians(rng.uniform(-1.5, 1.5)) * np.cos(np.arange(n_frames) / 7.0)
+    motion = np.empty((n_frames, 4, 4))
+    for n in range(n_frames):
+        t = [speed[n], rng.normal(0, 0.03), rng.normal(0, 0.01)]
+        motion[n] = make_pose(rot_z(yaw_rate[n]), t) if n else np.eye(4)
+    T = np.empty_like(motion)
+    T[0] = make_pose(t=[0.0, 0.0, 1.8])
+    for n in range(1, n_frames):
+        T[n] = T[n - 1] @ motion[n]
+    images = np.stack([_sense(world, T[n], encoder, rng) for n in range(n_frames)])
+    return Sequence(name, images, motion)
+
+
+def _synthetic_world(rng: np.random.Generator, length_m: float) -> np.ndarray:
+    """Points (M, 4) x, y, z, intensity on a ground plane, building walls and poles."""
+    parts = []
+    g = rng.uniform([-40, -40], [length_m, 40], (40_000, 2))
+    parts.append(np.c_[g, rng.normal(0, 0.02, len(g)), 0.2 + 0.1 * rng.random(len(g))])
+    for side in (-1, 1):
+        x0 = -40.0
+        while x0 < length_m:  # walls at varying distance, with gaps
+            w = rng.uniform(5, 25)
+            y = side * rng.uniform(6, 20)
+            k = int(w * 60)
+            parts.append(
+                np.c_[
+                    rng.uniform(x0, x0 + w, k),
+                    y + rng.normal(0, 0.05, k),
+                    rng.uniform(0, rng.uniform(3, 12), k),
+                    np.full(k, rng.uniform(0.1, 0.9)),
+                ]
+            )
+            x0 += w + rng.uniform(0, 8)
+    for _ in range(int(length_m / 3)):  # poles and trunks
+        c = rng.uniform([-40, -25], [length_m, 25])
+        k = 150
+        a = rng.uniform(0, 2 * np.pi, k)
+        r = rng.uniform(0.1, 0.5)
+        parts.append(
+            np.c_[c[0] + r * np.cos(a), c[1] + r * np.sin(a), rng.uniform(0, 5, k), rng.random(k)]
+        )
+    return np.concatenate(parts)
+
+
+def _sense(world: np.ndarray, T: np.ndarray, encoder: Encoder, rng) -> np.ndarray:
+    """Encoded view from pose T: rings by elevation between -25 and +3 deg, 0.5-80 m range."""
+    p = (world[:, :3] - T[:3, 3]) @ T[:3, :3]
+    d = np.hypot(p[:, 0], p[:, 1])
+    elev = np.degrees(np.arctan2(p[:, 2], d))
+    ring = np.floor((elev + 25.0) / 28.0 * encoder.n_rings).astype(np.int64)
+    ok = (d > 0.5) & (d < 80) & (ring >= 0) & (ring < encoder.n_rings)
+    return encoder.encode(p[ok] + rng.normal(0, 0.01, (ok.sum(), 3)), world[ok, 3], ring[ok])
+
+
+def motion_targets(motion: np.ndarray) -> np.ndarray:
+    """(F, 4, 4) motions -> (F, 6): translation (m) then rotation vector (rad)."""
+    return np.stack([np.r_[m[:3, 3], so3_log(m[:3, :3])] for m in motion])
+
+
+class PairDataset(Dataset):
+    """Samples (frames n-N..n [N+1, 3, rings, cols], target) for the regression networks."""
+
+    def __init__(
+        self,
+        sequences: list[Sequence],
+        n_previous: int,
+        kind: str,
+        scale: np.ndarray,
+        augment_yaw: bool = False,
+        seed: int = 0,
+    ) -> None:
+        self.seqs = sequences
+        self.n = n_previous
+        self.cols = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}[kind]
+        self.scale = np.asarray(scale, dtype=np.float32)
+        self.targets = [motion_targets(s.motion) for s in sequences]
+        self.index = [(i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s))]
+        self.augment_yaw = augment_yaw
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
+        i, f = self.index[k]
+        frames = np.array(self.seqs[i].images[f - self.n : f + 1], dtype=np.float32)
+        target = self.targets[i][f].copy()
+        if self.augment_yaw:
+            # The whole sample seen by a sensor turned by s cones: a column shift of every frame
+            # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T).
+            s = int(self.rng.integers(frames.shape[-1]))
+            frames = np.roll(frames, s, axis=-1)
+            Rz = rot_z(2 * np.pi * s / frames.shape[-1])
+            target = np.r_[Rz @ target[:3], Rz @ target[3:]]
+        y = (target[self.cols] * self.scale).astype(np.float32)
+        return torch.from_numpy(frames), torch.from_numpy(y)
+
+
+class YawClassDataset(Dataset):
+    """Samples (M_{n-1}, candidates [K, 3, rings, cols], class) for the yaw classifier (III-C).
+
+    Candidates are column shifts of the fine matrix M_n, so the class centres must be whole
+    cones (e.g. 57 classes over +-5.7 deg at 0.2 deg); roll/pitch classifiers need re-encoding of
+    the points for every candidate and are not trained from cached matrices.
+    """
+
+    def __init__(self, sequences: list[Sequence], angles_rad: np.ndarray) -> None:
+        self.seqs = sequences
+        cols = sequences[0].images.shape[-1] if sequences else 1800
+        step = 2 * np.pi / cols
+        shifts = angles_rad / step
+        if not np.allclose(shifts, np.round(shifts), atol=1e-6):
+            raise ConfigError("yaw classes must sit on whole cones of the encoding (odd count)")
+        self.shifts = np.round(shifts).astype(int)
+        self.angles = angles_rad
+        self.yaw = [np.array([so3_log(m[:3, :3])[2] for m in s.motion]) for s in sequences]
+        self.index = [(i, f) for i, s in enumerate(sequences) for f in range(1, len(s))]
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        i, f = self.index[k]
+        prev = np.array(self.seqs[i].images[f - 1], dtype=np.float32)
+        cur = np.array(self.seqs[i].images[f], dtype=np.float32)
+        cands = np.stack([np.roll(cur, s, axis=-1) for s in self.shifts])
+        c = int(np.argmin(np.abs(self.angles - self.yaw[i][f])))
+        return torch.from_numpy(prev), torch.from_numpy(cands), torch.tensor(c)
+
+
+__all__ = [
+    "PairDataset",
+    "Sequence",
+    "YawClassDataset",
+    "encode_log",
+    "log_ring_count",
+    "motion_targets",
+    "synthetic_sequence",
+]

@@ -1,0 +1,430 @@
+# SPDX-License-Identifier: MIT
+"""train(config) -> summary: the paper's networks on cached encodings, also under torchrun.
+
+Per epoch: a CSV row of losses and validation errors, checkpoints last.pt and best.pt (weights,
+network config, encoder settings, metadata); `resume: true` continues from last.pt. Only rank 0
+writes files. The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import logging
+import math
+import random
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import torch
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError
+from torch.nn.parallel import DistributedDataParallel
+from torch.utils.data import DataLoader, DistributedSampler, Subset
+
+from cnnslam.errors import ConfigError
+from cnnslam.io.atomic import atomic_write
+from cnnslam.lidar.encoding import Encoder
+from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
+from cnnslam.nn.classification import Comparator
+from cnnslam.nn.parts import gaussian_nll
+from cnnslam.training import distributed
+from cnnslam.training.datasets import (
+    PairDataset,
+    Sequence,
+    YawClassDataset,
+    encode_log,
+    log_ring_count,
+    synthetic_sequence,
+)
+
+log = logging.getLogger(__name__)
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class NetworkSection(_Section):
+    kind: Literal["t", "R", "Rt", "classifier"] = "t"
+    n_previous: int = 1  # N (Sec. III-B)
+    channels: list[int] = [16, 32, 64]
+    hidden: int = 128
+    dropout: float = 0.2
+    # Classifier only (Sec. III-C): axis and classes over [-max_deg, max_deg].
+    axis: Literal["x", "y", "z"] = "z"
+    max_deg: float = 5.7
+    n_classes: int = 57
+
+
+class EncodingSection(_Section):
+    n_rings: int | None = None  # None: from the first training log (16/32/64/128)
+    resolution_deg: float = 1.0  # R (0.2 for the classifier)
+    height_norm_m: float = 3.0
+    min_depth_m: float = 1.0
+
+
+class SyntheticSection(_Section):
+    train_sequences: int = 3
+    val_sequences: int = 1
+    frames: int = 40
+    n_rings: int = 16
+
+
+class DataSection(_Section):
+    root: str = "data/sim"  # logs below are relative to it
+    train: list[str] = [f"{i:02d}.mcap" for i in range(8)]
+    val: list[str] = ["08.mcap", "09.mcap", "10.mcap"]
+    cache_dir: str = "data/cache"  # encoded matrices (.npy) per log and encoder settings
+    synthetic: SyntheticSection | None = None  # set: random in-memory worlds instead of logs
+    augment_yaw: bool = False  # random column shift of every sample (1 deg multiples)
+
+
+class OptimSection(_Section):
+    epochs: int = 20
+    batch_size: int = 16  # per process
+    lr: float = 1e-3
+    weight_decay: float = 1e-5
+    loss: Literal["nll", "mse"] = "nll"  # nll learns the per-output variance
+    mse_warmup_epochs: int = 1  # plain L2 on the mean first: NLL is unstable from random init
+    grad_clip: float = 10.0
+    max_steps_per_epoch: int | None = None  # bound an epoch on long logs (random subset)
+    max_val_samples: int | None = None  # evenly spaced validation subset (None: all)
+
+
+class OutputSection(_Section):
+    dir: str = "runs/train"
+    resume: bool = False
+    progress: bool = False  # tqdm bar on rank 0
+
+
+class TrainConfig(_Section):
+    network: NetworkSection = NetworkSection()
+    encoding: EncodingSection = EncodingSection()
+    data: DataSection = DataSection()
+    optim: OptimSection = OptimSection()
+    output: OutputSection = OutputSection()
+    seed: int = 0
+    threads: int = 2  # torch threads per process
+    device: str = "cpu"
+
+
+def load_train_config(config: dict | str | Path | TrainConfig) -> TrainConfig:
+    """A training config from a YAML path, a dict or a TrainConfig."""
+    if isinstance(config, TrainConfig):
+        return config
+    where = "train config"
+    if isinstance(config, (str, Path)):
+        where = str(config)
+        p = Path(config)
+        if not p.is_file():
+            raise ConfigError(f"{p}: training config not found")
+        try:
+            config = yaml.safe_load(p.read_text()) or {}
+        except yaml.YAMLError as e:
+            raise ConfigError(f"{p}: not valid YAML ({e})") from None
+    try:
+        return TrainConfig.model_validate(config)
+    except ValidationError as e:
+        err = e.errors()[0]
+        raise ConfigError(f"{where}: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+
+
+def _seed(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def _encoder(cfg: TrainConfig) -> Encoder:
+    e = cfg.encoding
+    if cfg.data.synthetic is not None:
+        rings = e.n_rings or cfg.data.synthetic.n_rings
+    else:
+        rings = e.n_rings or log_ring_count(Path(cfg.data.root) / cfg.data.train[0])
+    return Encoder(rings, e.resolution_deg, e.height_norm_m, e.min_depth_m)
+
+
+def _sequences(
+    cfg: TrainConfig, enc: Encoder, info: distributed.DistInfo
+) -> tuple[list[Sequence], list[Sequence]]:
+    d = cfg.data
+    if d.synthetic is not None:
+        s = d.synthetic
+
+        def mk(k: int) -> Sequence:
+            return synthetic_sequence(s.frames, enc, seed=cfg.seed * 1000 + k, name=f"syn{k}")
+
+        n = s.train_sequences
+        return [mk(k) for k in range(n)], [mk(n + k) for k in range(s.val_sequences)]
+    root = Path(d.root)
+    paths = [root / p for p in d.train], [root / p for p in d.val]
+    missing = [str(p) for p in paths[0] + paths[1] if not p.is_file()]
+    if missing:
+        raise ConfigError(f"training logs not found: {', '.join(missing[:3])}")
+    # Rank 0 encodes and caches; the others read its cache afterwards.
+    if info.is_main:
+        for p in paths[0] + paths[1]:
+            encode_log(p, enc, d.cache_dir)
+    distributed.barrier(info)
+    return [encode_log(p, enc, d.cache_dir) for p in paths[0]], [
+        encode_log(p, enc, d.cache_dir) for p in paths[1]
+    ]
+
+
+def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
+    n = cfg.network
+    common = {"n_rings": enc.n_rings, "cols": enc.cols, "channels": list(n.channels)}
+    if n.kind == "classifier":
+        return {
+            "kind": "classifier",
+            "axis": n.axis,
+            "max_deg": n.max_deg,
+            "n_classes": n.n_classes,
+            **common,
+        }
+    return {
+        "kind": n.kind,
+        "n_previous": n.n_previous,
+        "hidden": n.hidden,
+        "dropout": n.dropout,
+        **common,
+    }
+
+
+def state_sha256(net: torch.nn.Module) -> str:
+    """Hash of the weights, to compare processes or runs."""
+    h = hashlib.sha256()
+    for k, v in sorted(getattr(net, "module", net).state_dict().items()):
+        h.update(k.encode())
+        h.update(v.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def train(config: dict | str | Path | TrainConfig, callback=None) -> dict:
+    """Train the configured network; returns a summary (losses, errors, checkpoint paths).
+
+    callback(epoch, row) is called on rank 0 after every epoch with that epoch's CSV row.
+    """
+    cfg = load_train_config(config)
+    info = distributed.setup(cfg.device)
+    try:
+        return _train(cfg, info, callback)
+    finally:
+        distributed.teardown(info)
+
+
+def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
+    torch.set_num_threads(cfg.threads)
+    _seed(cfg.seed)
+    enc = _encoder(cfg)
+    train_seqs, val_seqs = _sequences(cfg, enc, info)
+    _seed(cfg.seed)  # the same initial weights on every rank and every run
+    net = build_network(_net_config(cfg, enc)).to(info.device)
+    classifier = isinstance(net, Comparator)
+    train_ds, val_ds = _datasets(cfg, net, train_seqs, val_seqs)
+    if len(train_ds) == 0:
+        raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
+    out = Path(cfg.output.dir)
+    start, best, history = _resume(cfg, net, opt, out)
+    model = net
+    if info.enabled:
+        ids = [info.local_rank] if info.device.startswith("cuda") else None
+        model = DistributedDataParallel(net, device_ids=ids)
+    sampler = (
+        DistributedSampler(train_ds, info.world_size, info.rank, shuffle=True, seed=cfg.seed)
+        if info.enabled
+        else None
+    )
+    gen = torch.Generator().manual_seed(cfg.seed)
+    drop_last = len(train_ds) > cfg.optim.batch_size
+    loader = DataLoader(
+        train_ds,
+        cfg.optim.batch_size,
+        shuffle=sampler is None,
+        sampler=sampler,
+        generator=gen,
+        drop_last=drop_last,
+    )
+    for epoch in range(start, cfg.optim.epochs):
+        if sampler is not None:
+            sampler.set_epoch(epoch)
+        gen.manual_seed(cfg.seed + epoch)
+        t0 = time.perf_counter()
+        use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
+        tr = _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch)
+        va = _validate(cfg, net, val_ds, classifier, info)
+        row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
+        history.append(row)
+        # Select on validation loss; without validation logs, on training loss.
+        score = va["val_loss"] if math.isfinite(va["val_loss"]) else tr["train_loss"]
+        row["score"] = score
+        improved = score < best
+        best = min(best, score)
+        if info.is_main:
+            _write_epoch(cfg, net, enc, opt, out, row, history, improved)
+            if callback is not None:
+                callback(epoch, row)
+        log.info("epoch %d: %s", epoch + 1, row)
+    summary = {
+        "epochs": len(history),
+        "history": history,
+        "best_score": best,  # validation loss (training loss without validation logs)
+        "best": str(out / "best.pt"),
+        "last": str(out / "last.pt"),
+        "csv": str(out / "losses.csv"),
+        "encoder": enc.settings.to_dict(),
+        "train_samples": len(train_ds),
+        "val_samples": len(val_ds),
+        "weights_sha256": state_sha256(net),
+        "rank": info.rank,
+        "world_size": info.world_size,
+    }
+    return summary
+
+
+def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
+    if isinstance(net, Comparator):
+        if net.config.axis != "z":
+            raise ConfigError("only the yaw (z) classifier trains from cached matrices")
+        a = net.config.angles_rad()
+        return YawClassDataset(train_seqs, a), YawClassDataset(val_seqs, a)
+    scale = net.output_scale().numpy()
+    n, kind = net.config.n_previous, net.config.kind
+    tr = PairDataset(train_seqs, n, kind, scale, cfg.data.augment_yaw, seed=cfg.seed)
+    va = PairDataset(val_seqs, n, kind, scale)
+    return tr, va
+
+
+def _loss(model, batch, use_nll: bool, classifier: bool, device: str) -> torch.Tensor:
+    if classifier:
+        prev, cands, cls = (b.to(device) for b in batch)
+        return torch.nn.functional.cross_entropy(model(prev, cands), cls)
+    x, y = (b.to(device) for b in batch)
+    mean, log_var = model(x)
+    if use_nll:
+        return gaussian_nll(mean, log_var, y)
+    # L2 warm-up also moves log_var towards the residual (detached), so NLL starts sensibly.
+    resid = (y - mean).detach() ** 2
+    return ((y - mean) ** 2).mean() + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
+
+
+def _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch) -> dict:
+    model.train()
+    total, count = 0.0, 0
+    batches = loader
+    if cfg.output.progress and info.is_main:
+        from tqdm import tqdm  # optional progress bar, trainer only
+
+        batches = tqdm(loader, desc=f"epoch {epoch + 1}", leave=False)
+    for step, batch in enumerate(batches):
+        if cfg.optim.max_steps_per_epoch and step >= cfg.optim.max_steps_per_epoch:
+            break
+        loss = _loss(model, batch, use_nll, classifier, info.device)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
+        opt.step()
+        total += float(loss.detach())
+        count += 1
+    return {"train_loss": distributed.all_reduce_mean(total / max(count, 1), info)}
+
+
+@torch.no_grad()
+def _validate(cfg, net, ds, classifier, info) -> dict:
+    """Validation loss and errors in physical units (every rank computes the full set)."""
+    net.eval()
+    if len(ds) == 0:
+        return {"val_loss": math.inf}
+    k = cfg.optim.max_val_samples
+    if k is not None and len(ds) > k:
+        ds = Subset(ds, np.linspace(0, len(ds) - 1, k).round().astype(int).tolist())
+    loader = DataLoader(ds, cfg.optim.batch_size, shuffle=False)
+    losses, errs, sig, hits = [], [], [], 0
+    for batch in loader:
+        if classifier:
+            prev, cands, cls = (b.to(info.device) for b in batch)
+            logits = net(prev, cands)
+            losses.append(float(torch.nn.functional.cross_entropy(logits, cls)) * len(cls))
+            hits += int((logits.argmax(1) == cls).sum())
+            continue
+        x, y = (b.to(info.device) for b in batch)
+        mean, log_var = net(x)
+        losses.append(float(gaussian_nll(mean, log_var, y)) * len(y))
+        scale = net.output_scale().to(mean.device)
+        errs.append(((mean - y) / scale).cpu().numpy())
+        sig.append((torch.exp(0.5 * log_var) / scale).cpu().numpy())
+    row = {"val_loss": sum(losses) / len(ds)}
+    if classifier:
+        row["val_accuracy"] = hits / len(ds)
+        return row
+    e, s = np.concatenate(errs), np.concatenate(sig)
+    kind = net.config.kind
+    if "t" in kind:
+        row["val_t_err_m"] = float(np.linalg.norm(e[:, :3], axis=1).mean())
+        row["val_t_sigma_m"] = float(np.linalg.norm(s[:, :3], axis=1).mean())
+    if "R" in kind:
+        r = e[:, -3:]
+        row["val_r_err_deg"] = float(np.degrees(np.linalg.norm(r, axis=1).mean()))
+    return row
+
+
+def _resume(cfg: TrainConfig, net, opt, out: Path) -> tuple[int, float, list]:
+    last = out / "last.pt"
+    if not (cfg.output.resume and last.is_file()):
+        return 0, math.inf, []
+    ckpt = load_checkpoint(last)
+    load_weights(net, ckpt.state_dict, str(last))
+    if ckpt.optimizer is not None:
+        opt.load_state_dict(ckpt.optimizer)
+    meta = ckpt.meta
+    log.info("resuming from %s after epoch %d", last, meta.get("epoch", 0))
+    return (
+        int(meta.get("epoch", 0)),
+        float(meta.get("best_score", math.inf)),
+        meta.get("history", []),
+    )
+
+
+def _write_epoch(cfg, net, enc, opt, out: Path, row, history, improved: bool) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    best = min(h["score"] for h in history)
+    meta = {
+        "epoch": row["epoch"],
+        "best_score": best,
+        "history": history,
+        "train_config": cfg.model_dump(mode="json"),
+        "seed": cfg.seed,
+    }
+    save_checkpoint(out / "last.pt", net, enc.settings.to_dict(), meta, opt.state_dict())
+    if improved:
+        save_checkpoint(out / "best.pt", net, enc.settings.to_dict(), meta)
+    keys = list(dict.fromkeys(k for h in history for k in h))
+    with atomic_write(out / "losses.csv") as f:
+        w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
+        w.writeheader()
+        w.writerows(history)
+    with atomic_write(out / "train_config.yaml") as f:
+        yaml.safe_dump(cfg.model_dump(mode="json"), f, sort_keys=False)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m cnnslam.training.trainer CONFIG` (also under torchrun), until the CLI has it."""
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description="Train a network of the paper from a YAML recipe.")
+    ap.add_argument("config", help="training YAML, e.g. configs/train/default.yaml")
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    summary = train(args.config)
+    summary.pop("history")
+    log.info("summary: %s", json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,114 @@
+# SPDX-License-Identifier: MIT
+"""Encoding of Sec. III-A against hand-computed matrices, and its invariants."""
+
+import time
+
+import numpy as np
+import pytest
+
+from cnnslam.geometry import rot_z
+from cnnslam.lidar.encoding import Encoder, fill_rows, rotated_encodings
+from cnnslam.types import Scan
+
+
+def _point(az_deg: float, depth: float, z: float) -> list[float]:
+    a = np.radians(az_deg)
+    return [depth * np.cos(a), depth * np.sin(a), z]
+
+
+def test_shape_per_resolution_and_rings():
+    for rings in (16, 32, 64, 128):
+        assert Encoder(rings).shape == (3, rings, 360)
+    assert Encoder(64, 0.2).cols == 1800
+
+
+def test_hand_computed_cells_and_interpolation():
+    enc = Encoder(2, resolution_deg=90.0, height_norm_m=2.0)  # 4 columns: [-180,-90) .. [90,180)
+    xyz = np.array(
+        [
+            _point(-135, 4.0, 1.0),  # row 0, col 0
+            _point(-135, 2.0, 3.0),  # row 0, col 0: means depth 3, z 2
+            _point(45, 0.5, -2.0),  # row 0, col 2: depth below the 1 m floor
+        ]
+    )
+    m = enc.encode(xyz, np.array([0.2, 0.4, 0.9]), np.array([0, 0, 0]))
+    assert m.shape == (3, 2, 4) and m.dtype == np.float32
+    np.testing.assert_allclose(m[:, 0, 0], [1.0, np.log(3.0), 0.3], rtol=1e-6)
+    np.testing.assert_allclose(m[:, 0, 2], [-1.0, 0.0, 0.9], atol=1e-6)
+    # Col 1 lies halfway between cols 0 and 2; col 3 between col 2 and col 0 (wrapping).
+    np.testing.assert_allclose(m[:, 0, 1], (m[:, 0, 0] + m[:, 0, 2]) / 2, rtol=1e-6)
+    np.testing.assert_allclose(m[:, 0, 3], (m[:, 0, 0] + m[:, 0, 2]) / 2, rtol=1e-6)
+    assert not m[:, 1].any()  # a ring without points stays 0
+
+
+def test_wrap_around_interpolation_weights():
+    m = np.zeros((1, 1, 6), np.float32)
+    filled = np.zeros((1, 6), bool)
+    m[0, 0, 1], m[0, 0, 4] = 3.0, 6.0
+    filled[0, [1, 4]] = True
+    out = fill_rows(m, filled)[0, 0]
+    # Across the seam: 4 -> 5 -> 0 -> 1 goes 6, 5, 4, 3.
+    np.testing.assert_allclose(out, [4.0, 3.0, 4.0, 5.0, 6.0, 5.0])
+    single = fill_rows(m * filled[None] * [[[0, 1, 0, 0, 0, 0]]], filled * [[0, 1, 0, 0, 0, 0]] > 0)
+    np.testing.assert_allclose(single[0, 0], 3.0)
+
+
+def test_column_zero_starts_behind_and_yaw_is_a_shift():
+    enc = Encoder(4, resolution_deg=1.0)
+    m = enc.encode(np.array([_point(-179.5, 5, 0), _point(0.5, 5, 0)]), np.ones(2), [1, 1])
+    assert m[2, 1, 0] == 1 and m[1, 1, 180] == pytest.approx(np.log(5))
+    rng = np.random.default_rng(1)
+    xyz = rng.uniform(-30, 30, (4000, 3))
+    inten, ring = rng.random(4000), rng.integers(0, 4, 4000)
+    base = enc.encode(xyz, inten, ring)
+    # Rotate by 7 cones exactly; compare cells away from cone borders (points off by rounding).
+    rot = enc.encode(xyz @ rot_z(np.radians(7.0)).T, inten, ring)
+    np.testing.assert_allclose(np.roll(base, 7, axis=2), rot, atol=1e-4)
+    cands = rotated_encodings(enc, xyz, inten, ring, "z", np.radians([-2.0, 0.0, 7.0]))
+    np.testing.assert_allclose(cands[2], rot, atol=1e-4)
+    np.testing.assert_allclose(cands[1], base, atol=1e-6)
+
+
+def test_fine_yaw_shift_matches_rotated_points_on_filled_cells():
+    enc = Encoder(8, resolution_deg=0.2)
+    rng = np.random.default_rng(2)
+    az = rng.uniform(-180, 180, 20000)
+    az = (np.floor((az + 180) / 0.2) + 0.5) * 0.2 - 180  # cone centres: no border ambiguity
+    xyz = np.array([_point(a, 10, 1) for a in az[:3000]])
+    ring = rng.integers(0, 8, 3000)
+    a = np.radians(5 * 0.2)
+    np.testing.assert_allclose(
+        np.roll(enc.encode(xyz, np.ones(3000), ring), 5, axis=2),
+        enc.encode(xyz @ rot_z(a).T, np.ones(3000), ring),
+        atol=1e-4,
+    )
+
+
+def test_horizontal_axis_candidates_change_heights():
+    enc = Encoder(4)
+    xyz = np.array([_point(0.5, 10, 0.0)])
+    c = rotated_encodings(enc, xyz, np.ones(1), [0], "y", np.radians([0.0, 1.0]))
+    # Pitching by +1 deg about y moves a point ahead of the sensor down by 10 sin(1 deg).
+    assert c[1, 0, 0, 180] == pytest.approx(-10 * np.sin(np.radians(1.0)) / 3.0, rel=1e-4)
+
+
+def test_encode_scan_and_speed():
+    rng = np.random.default_rng(0)
+    n = 120_000
+    scan = Scan(
+        0,
+        rng.normal(size=(n, 3)).astype(np.float32) * 20,
+        rng.random(n, dtype=np.float32),
+        rng.integers(0, 64, n).astype(np.int16),
+    )
+    enc = Encoder(64)
+    m = enc.encode_scan(scan)
+    assert m.shape == (3, 64, 360) and np.isfinite(m).all()
+    best = min(_timed(enc, scan) for _ in range(5))
+    assert best < 0.02  # 5 ms on an idle core; generous for a shared CI machine
+
+
+def _timed(enc, scan):
+    t = time.perf_counter()
+    enc.encode_scan(scan)
+    return time.perf_counter() - t

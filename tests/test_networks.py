@@ -1,0 +1,90 @@
+# SPDX-License-Identifier: MIT
+"""CNN part and regression networks of Sec. III-B: shapes, the split first layer, streaming."""
+
+import numpy as np
+import pytest
+import torch
+import torch.nn.functional as F
+
+from cnnslam.nn.models import RotationModel, TranslationModel
+from cnnslam.nn.parts import CnnPart, NetConfig, gaussian_nll
+from cnnslam.nn.regression import OdometryNet
+
+torch.set_num_threads(1)
+
+
+def test_paper_feature_block_45x8x64():
+    cfg = NetConfig()
+    assert cfg.feature_shape() == (64, 8, 45)
+    part = CnnPart(cfg.channels)
+    x = torch.randn(2, 3, 64, 360)
+    f = part.frame_features(x)
+    assert part.pairs(f[:1], f[1:]).shape == (1, 64, 8, 45)
+
+
+@pytest.mark.parametrize("rings", [16, 32, 128])
+def test_any_ring_count(rings):
+    net = OdometryNet(NetConfig(n_rings=rings, channels=[4, 8, 8], hidden=8, n_previous=2))
+    mean, log_var = net(torch.randn(3, 3, 3, rings, 360))
+    assert mean.shape == log_var.shape == (3, 3)
+
+
+def test_split_first_layer_equals_six_channel_convolution():
+    torch.manual_seed(0)
+    part = CnnPart([4, 8])
+    cur, old = torch.randn(1, 3, 16, 40), torch.randn(1, 3, 16, 40)
+    c1 = part.c1
+    w = part.first.weight  # [2*c1, 3, 3, 3]: W_a then W_b
+    w6 = torch.cat([w[:c1], w[c1:]], dim=1)  # [c1, 6, 3, 3] on the stacked pair
+    ref = F.conv2d(torch.cat([cur, old], 1), w6, part.first_bias, padding=1)
+    got = part.pairs(part.frame_features(cur), part.frame_features(old))
+    torch.testing.assert_close(got, part.rest(ref))
+
+
+def _model(kind: str, n: int, cls):
+    torch.manual_seed(1)
+    net = OdometryNet(NetConfig(kind=kind, n_previous=n, n_rings=16, channels=[4, 8, 8], hidden=16))
+    return cls(
+        net, {"n_rings": 16, "resolution_deg": 1.0, "height_norm_m": 3.0, "min_depth_m": 1.0}
+    )
+
+
+def test_streaming_matches_predict_and_pair_order():
+    model = _model("t", 3, TranslationModel)
+    rng = np.random.default_rng(0)
+    frames = rng.normal(size=(6, 3, 16, 360)).astype(np.float32)
+    outs = [model.push(f) for f in frames]
+    assert outs[0] is None and outs[1] is not None and outs[2] is not None
+    # Warm-up: the oldest frame fills the missing pairs.
+    np.testing.assert_allclose(outs[1][0], model.predict(frames[[0, 0, 0, 1]])[0], rtol=1e-4)
+    for n in range(3, 6):
+        t, cov = model.predict(frames[n - 3 : n + 1])
+        np.testing.assert_allclose(outs[n][0], t, rtol=1e-4, atol=1e-5)
+        np.testing.assert_allclose(outs[n][1], cov, rtol=1e-4)
+        assert t.shape == (3,) and cov.shape == (3, 3) and (np.diag(cov) > 0).all()
+    # The order matters: frames are oldest first, current last.
+    t_rev, _ = model.predict(frames[[5, 4, 3, 2]])
+    assert not np.allclose(t_rev, model.predict(frames[2:6])[0])
+    with pytest.raises(ValueError):
+        model.predict(frames[:2])
+
+
+def test_rotation_model_returns_a_rotation_from_rt_net():
+    model = _model("Rt", 1, RotationModel)
+    R, cov = model.predict(np.zeros((2, 3, 16, 360), np.float32))
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-9)
+    assert cov.shape == (3, 3)
+    t, _ = _model("Rt", 1, TranslationModel).predict(np.zeros((2, 3, 16, 360), np.float32))
+    assert t.shape == (3,)
+    a, b = np.random.default_rng(0).normal(size=(2, 3, 16, 360)).astype(np.float32)
+    R2, _ = model.predict_pair(a, b)
+    np.testing.assert_allclose(R2, model.predict(np.stack([a, b]))[0], atol=1e-9)
+    model3 = _model("R", 3, RotationModel)
+    np.testing.assert_allclose(
+        model3.predict_pair(a, b)[0], model3.predict(np.stack([a, a, a, b]))[0], atol=1e-9
+    )
+
+
+def test_gaussian_nll_value():
+    m, lv, y = torch.zeros(1, 1), torch.log(torch.tensor([[4.0]])), torch.tensor([[2.0]])
+    assert float(gaussian_nll(m, lv, y)) == pytest.approx(0.5 * (np.log(4.0) + 1.0))

@@ -1,0 +1,155 @@
+# SPDX-License-Identifier: MIT
+"""Training on synthetic sequences and on (fake) logs: loss goes down, files, resume, caching."""
+
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from cnnslam.errors import ConfigError
+from cnnslam.geometry import make_pose, rot_z
+from cnnslam.lidar.encoding import Encoder
+from cnnslam.nn.models import TranslationModel
+from cnnslam.training import datasets, load_train_config, train
+from cnnslam.types import GroundTruth, Scan
+
+torch.set_num_threads(1)
+
+
+def _cfg(tmp_path, **over):
+    cfg = load_train_config("configs/train/quick.yaml").model_dump()
+    cfg["output"]["dir"] = str(tmp_path / "run")
+    for section, values in over.items():
+        cfg[section].update(values)
+    return cfg
+
+
+def test_training_reduces_loss_and_writes_files(tmp_path):
+    cfg = _cfg(tmp_path, optim={"epochs": 4, "loss": "mse", "lr": 2e-3})
+    s = train(cfg)
+    losses = [h["train_loss"] for h in s["history"]]
+    assert losses[-1] < 0.7 * losses[0]
+    rows = list(csv.DictReader(open(s["csv"])))
+    assert [int(r["epoch"]) for r in rows] == [1, 2, 3, 4] and "val_t_err_m" in rows[0]
+    model = TranslationModel.load(s["best"])
+    t, cov = model.predict(np.zeros((2, 3, 16, 360), np.float32))
+    assert t.shape == (3,) and np.all(np.diag(cov) > 0)
+    # Same seed, same weights.
+    cfg["output"]["dir"] = str(tmp_path / "again")
+    assert train(cfg)["weights_sha256"] == s["weights_sha256"]
+
+
+def test_resume_continues_from_last(tmp_path):
+    cfg = _cfg(tmp_path, optim={"epochs": 1})
+    train(cfg)
+    cfg["optim"]["epochs"] = 2
+    cfg["output"]["resume"] = True
+    s = train(cfg)
+    assert [h["epoch"] for h in s["history"]] == [1, 2]
+
+
+def test_bad_config_is_a_config_error(tmp_path):
+    with pytest.raises(ConfigError, match="optim"):
+        load_train_config({"optim": {"epochs": "many"}})
+    with pytest.raises(ConfigError, match="not found"):
+        train({"data": {"root": str(tmp_path), "train": ["00.mcap"]}, "encoding": {"n_rings": 16}})
+
+
+class _FakeReader:
+    """Stands in for cnnslam.io.registry.open_log: a square world seen while driving."""
+
+    def __init__(self, n=6):
+        rng = np.random.default_rng(0)
+        self.world = rng.uniform(-30, 30, (5000, 3))
+        self.T = np.stack([make_pose(rot_z(0.01 * k), [1.0 * k, 0, 0]) for k in range(n)])
+        self.stamps = np.arange(n, dtype=np.int64) * 100_000_000
+
+    def __iter__(self):
+        for k, T in enumerate(self.T):
+            p = (self.world - T[:3, 3]) @ T[:3, :3]
+            ring = np.clip(((p[:, 2] + 30) / 60 * 16).astype(np.int16), 0, 15)
+            yield Scan(int(self.stamps[k]), p.astype(np.float32), np.ones(len(p), np.float32), ring)
+
+    def ground_truth(self):
+        # GT at half-frame offsets: matched to scan stamps by interpolation.
+        mid = (self.stamps[:-1] + self.stamps[1:]) // 2
+        return GroundTruth(
+            np.r_[self.stamps[0], mid, self.stamps[-1]],
+            np.stack(
+                [self.T[0]]
+                + [make_pose(rot_z(0.01 * (k + 0.5)), [k + 0.5, 0, 0]) for k in range(len(mid))]
+                + [self.T[-1]]
+            ),
+        )
+
+
+def test_encode_log_caches_and_matches_ground_truth(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(datasets, "_open", lambda p: calls.append(p) or _FakeReader())
+    log = tmp_path / "00.mcap"
+    log.write_bytes(b"x")
+    enc = Encoder(16)
+    seq = datasets.encode_log(log, enc, tmp_path / "cache")
+    assert seq.images.shape == (6, 3, 16, 360)
+    np.testing.assert_allclose(seq.motion[3][:3, 3], [np.cos(0.02), -np.sin(0.02), 0], atol=1e-9)
+    again = datasets.encode_log(log, enc, tmp_path / "cache")
+    assert len(calls) == 1 and isinstance(again.images, np.memmap)
+    np.testing.assert_array_equal(again.images, seq.images)
+    assert datasets.log_ring_count(log) == 16
+    # The whole trainer on two such logs.
+    cfg = _cfg(
+        tmp_path,
+        data={
+            "synthetic": None,
+            "root": str(tmp_path),
+            "train": ["00.mcap"],
+            "val": ["00.mcap"],
+            "cache_dir": str(tmp_path / "cache"),
+        },
+    )
+    cfg["optim"]["epochs"] = 1
+    s = train(cfg)
+    assert s["train_samples"] == 5 and len(calls) == 3  # + ring count; frames from the cache
+
+
+def test_yaw_augmentation_turns_targets_with_the_columns():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(4, enc, seed=3)
+    ds = datasets.PairDataset([seq], 1, "Rt", np.ones(6), augment_yaw=True, seed=0)
+    x, y = ds[2]
+    plain = datasets.PairDataset([seq], 1, "Rt", np.ones(6))[2][1]
+    assert np.linalg.norm(y[:3]) == pytest.approx(float(np.linalg.norm(plain[:3])), rel=1e-5)
+    assert x.shape == (2, 3, 16, 360)
+
+
+def test_yaw_classifier_trains_on_fine_matrices(tmp_path):
+    cfg = _cfg(
+        tmp_path,
+        network={
+            "kind": "classifier",
+            "axis": "z",
+            "max_deg": 0.5,
+            "n_classes": 5,
+            "channels": [4, 8],
+        },  # fmt: skip
+        encoding={"resolution_deg": 0.2},
+        optim={"epochs": 1, "batch_size": 2, "max_steps_per_epoch": 2},
+    )
+    cfg["data"]["synthetic"]["frames"] = 4
+    s = train(cfg)
+    assert 0.0 <= s["history"][0]["val_accuracy"] <= 1.0
+    from cnnslam.nn.models import ClassifierRotationModel
+
+    assert ClassifierRotationModel.load([s["last"]]).encoder().cols == 1800
+    cfg["network"]["n_classes"] = 4  # centres between cones: not column shifts
+    with pytest.raises(ConfigError, match="whole cones"):
+        train(cfg)
+
+
+def test_without_validation_logs_best_follows_training_loss(tmp_path):
+    cfg = _cfg(tmp_path, optim={"epochs": 1})
+    cfg["data"]["synthetic"]["val_sequences"] = 0
+    s = train(cfg)
+    assert s["val_samples"] == 0 and s["best_score"] == s["history"][0]["train_loss"]
+    assert (tmp_path / "run" / "best.pt").is_file()
