@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -22,9 +22,9 @@ app = typer.Typer(
 convert_app = typer.Typer(help="Convert datasets into MCAP logs.", no_args_is_help=True)
 app.add_typer(convert_app, name="convert")
 
-LidarTopic = Annotated[Optional[str], typer.Option(help="PointCloud2 topic (default: the only one).")]
-ImuTopic = Annotated[Optional[str], typer.Option(help="Imu topic (default: the only one).")]
-GtTopic = Annotated[Optional[str], typer.Option(help="Ground-truth topic (PoseStamped/Odometry).")]
+LidarTopic = Annotated[str | None, typer.Option(help="PointCloud2 topic (default: the only one).")]
+ImuTopic = Annotated[str | None, typer.Option(help="Imu topic (default: the only one).")]
+GtTopic = Annotated[str | None, typer.Option(help="Ground-truth topic (PoseStamped/Odometry).")]
 
 
 class _TqdmProgress:
@@ -59,21 +59,26 @@ def info(
     """Print topics, message counts, duration, rates, fields and points per scan of a log."""
     from cnnslam.io.info import format_info, log_info
 
-    typer.echo(format_info(log_info(log, lidar_topic=lidar_topic, imu_topic=imu_topic,
-                                    gt_topic=gt_topic)))
+    typer.echo(
+        format_info(log_info(log, lidar_topic=lidar_topic, imu_topic=imu_topic, gt_topic=gt_topic))
+    )
 
 
 @app.command()
 def simulate(
     output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
     world: Annotated[str, typer.Option(help="urban | highway | country")] = "urban",
-    sensor: Annotated[str, typer.Option(help="hdl64e | vlp16 | vlp32c | os1-64 | os1-128")] = "hdl64e",
-    imu: Annotated[str, typer.Option(help="IMU grade: oxts-rt3003 | mems | perfect")] = "oxts-rt3003",
-    seconds: Annotated[Optional[float], typer.Option(help="Length of a random drive.")] = None,
+    sensor: Annotated[
+        str, typer.Option(help="hdl64e | vlp16 | vlp32c | os1-64 | os1-128")
+    ] = "hdl64e",
+    imu: Annotated[
+        str, typer.Option(help="IMU grade: oxts-rt3003 | mems | perfect")
+    ] = "oxts-rt3003",
+    seconds: Annotated[float | None, typer.Option(help="Length of a random drive.")] = None,
     trajectory: Annotated[
-        Optional[Path], typer.Option(help="KITTI poses file to drive along (camera frame).")
+        Path | None, typer.Option(help="KITTI poses file to drive along (camera frame).")
     ] = None,
-    max_scans: Annotated[Optional[int], typer.Option(help="Stop after this many scans.")] = None,
+    max_scans: Annotated[int | None, typer.Option(help="Stop after this many scans.")] = None,
     moving_objects: Annotated[bool, typer.Option(help="Other cars on the road.")] = True,
     seed: Annotated[int, typer.Option(help="Random seed: same seed, same bytes.")] = 0,
 ) -> None:
@@ -84,9 +89,18 @@ def simulate(
         seconds = 10.0
     bar = _progress("simulate")
     try:
-        summary = simulate_log(output, world=world, sensor=sensor, imu_grade=imu, seconds=seconds,
-                               trajectory=trajectory, seed=seed, moving_objects=moving_objects,
-                               max_scans=max_scans, progress=bar)
+        summary = simulate_log(
+            output,
+            world=world,
+            sensor=sensor,
+            imu_grade=imu,
+            seconds=seconds,
+            trajectory=trajectory,
+            seed=seed,
+            moving_objects=moving_objects,
+            max_scans=max_scans,
+            progress=bar,
+        )
     finally:
         bar.close()
     typer.echo(f"wrote {output} ({summary.get('scans', '?')} scans) and its ground truth")
@@ -100,7 +114,7 @@ def dataset(
     """Write a KITTI-like suite of simulated sequences (resumable)."""
     from cnnslam.simulation.dataset import build_dataset
 
-    bar = _progress("dataset")
+    bar = _progress("dataset", unit="seq")
     try:
         build_dataset(config, output, progress=bar)
     finally:
@@ -112,7 +126,7 @@ def dataset(
 def convert_kitti(
     seq_dir: Annotated[Path, typer.Argument(help="KITTI odometry sequence or raw drive folder.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
-    poses: Annotated[Optional[Path], typer.Option(help="Ground-truth poses file.")] = None,
+    poses: Annotated[Path | None, typer.Option(help="Ground-truth poses file.")] = None,
 ) -> None:
     """Convert a KITTI sequence into an MCAP log (PointCloud2 with ring, Imu, ground truth)."""
     from cnnslam.io.convert import convert_kitti as run_convert
@@ -132,28 +146,41 @@ def train(
     """Train a network (also under torchrun for several processes)."""
     from cnnslam.training import train as run_train
 
-    summary = run_train(config, progress=True)
-    typer.echo(f"training done: {summary}")
+    summary = run_train(config)
+    if summary.get("rank", 0) == 0:
+        last = summary["history"][-1] if summary["history"] else {}
+        typer.echo(
+            f"trained {summary['epochs']} epochs on {summary['train_samples']} samples; "
+            f"last epoch: {last}"
+        )
+        typer.echo(
+            f"checkpoints: {summary['last']} (last), {summary['best']} (best); "
+            f"losses: {summary['csv']}"
+        )
 
 
 @app.command("map")
 def map_(
     log: Annotated[Path, typer.Argument(help="MCAP file, rosbag2 folder or KITTI sequence.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Results folder.")],
-    config: Annotated[Optional[Path], typer.Option(help="YAML overriding the defaults.")] = None,
-    model: Annotated[Optional[Path], typer.Option(help="Translation model checkpoint.")] = None,
+    config: Annotated[Path | None, typer.Option(help="YAML overriding the defaults.")] = None,
+    model: Annotated[Path | None, typer.Option(help="Translation model checkpoint.")] = None,
     lidar_topic: LidarTopic = None,
     imu_topic: ImuTopic = None,
     gt_topic: GtTopic = None,
-    max_scans: Annotated[Optional[int], typer.Option(help="Stop after this many scans.")] = None,
+    max_scans: Annotated[int | None, typer.Option(help="Stop after this many scans.")] = None,
 ) -> None:
     """Estimate the trajectory of a log and write the registered map and poses into OUTPUT."""
     from cnnslam.config import load_config
     from cnnslam.pipeline import Mapper
 
     overrides: dict = {"input": {}, "model": {}}
-    for key, value in (("lidar_topic", lidar_topic), ("imu_topic", imu_topic),
-                       ("gt_topic", gt_topic), ("max_scans", max_scans)):
+    for key, value in (
+        ("lidar_topic", lidar_topic),
+        ("imu_topic", imu_topic),
+        ("gt_topic", gt_topic),
+        ("max_scans", max_scans),
+    ):
         if value is not None:
             overrides["input"][key] = value
     if model is not None:
@@ -171,17 +198,22 @@ def map_(
 def eval_(
     est: Annotated[Path, typer.Argument(help="Estimated poses (KITTI format).")],
     gt: Annotated[Path, typer.Argument(help="Ground-truth poses (KITTI format).")],
-    json: Annotated[Optional[Path], typer.Option("--json", help="Write the figures as JSON.")] = None,
-    plots: Annotated[Optional[Path], typer.Option(help="Folder for PNG plots.")] = None,
-    frame: Annotated[str, typer.Option(help="camera (KITTI files) | lidar (cnnslam/simulator)")] = "camera",
-    calib: Annotated[Optional[Path], typer.Option(help="KITTI calib.txt: LiDAR poses -> camera.")] = None,
+    json: Annotated[Path | None, typer.Option("--json", help="Write the figures as JSON.")] = None,
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNG plots.")] = None,
+    frame: Annotated[
+        str, typer.Option(help="camera (KITTI files) | lidar (cnnslam/simulator)")
+    ] = "camera",
+    calib: Annotated[
+        Path | None, typer.Option(help="KITTI calib.txt: LiDAR poses -> camera.")
+    ] = None,
     align: Annotated[str, typer.Option(help="ATE alignment: se3 | sim3 | none")] = "se3",
 ) -> None:
     """Score a trajectory: official KITTI t_err/r_err, ATE and RPE."""
     from cnnslam.evaluation import evaluate
 
-    result = evaluate(est, gt, frame=frame, calib=calib, align=align, json_path=json,
-                      plots_dir=plots)
+    result = evaluate(
+        est, gt, frame=frame, calib=calib, align=align, json_path=json, plots_dir=plots
+    )
     typer.echo(result.format())
 
 
@@ -206,7 +238,8 @@ def demo(
 @app.command("dump-config")
 def dump_config() -> None:
     """Print every default setting as YAML (copy it, edit it, pass it with --config)."""
-    from cnnslam.config import Config, dump_config as dump
+    from cnnslam.config import Config
+    from cnnslam.config import dump_config as dump
 
     typer.echo(dump(Config()), nl=False)
 

@@ -61,7 +61,9 @@ class ImuConfig(_Section):
 
 class GraphConfig(_Section):
     mode: Literal["batch", "incremental"] = "batch"  # LM over all scans, or iSAM2 as scans arrive
-    imu_mode: Literal["rotation", "preintegration"] = "rotation"  # paper's rotation factors or full IMU
+    imu_mode: Literal["rotation", "preintegration"] = (
+        "rotation"  # paper's rotation factors or full IMU
+    )
     robust_kernel: Literal["none", "huber", "cauchy"] = "huber"
     robust_threshold: float = 1.345  # in units of sigma
     translation_sigma_floor_m: float = 0.01  # lower bound of the CNN's per-axis sigma
@@ -109,7 +111,9 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
         except yaml.YAMLError as e:
             raise ConfigError(f"{path}: not valid YAML ({e})") from None
         if not isinstance(data, dict):
-            raise ConfigError(f"{path}: expected a mapping of sections, found {type(data).__name__}")
+            raise ConfigError(
+                f"{path}: expected a mapping of sections, found {type(data).__name__}"
+            )
     for section, values in (overrides or {}).items():
         data.setdefault(section, {}).update(values)
     try:

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Typed errors: each says what was expected and what was found; the CLI turns them into one line."""
+"""Typed errors that say what was expected and what was found; the CLI prints them on one line."""
 
 
 class CnnSlamError(Exception):

@@ -29,8 +29,17 @@ def top_view(
         pts = map_xyz[::step]
         z = pts[:, 2]
         lo, hi = np.percentile(z, [2, 98])
-        ax.scatter(pts[:, 0], pts[:, 1], c=z, s=0.2, cmap="viridis", vmin=lo, vmax=hi,
-                   linewidths=0, rasterized=True)
+        ax.scatter(
+            pts[:, 0],
+            pts[:, 1],
+            c=z,
+            s=0.2,
+            cmap="viridis",
+            vmin=lo,
+            vmax=hi,
+            linewidths=0,
+            rasterized=True,
+        )
     if gt_poses is not None:
         ax.plot(gt_poses[:, 0, 3], gt_poses[:, 1, 3], "k--", lw=1.2, label="ground truth")
     ax.plot(poses[:, 0, 3], poses[:, 1, 3], "r-", lw=1.5, label="cnnslam")

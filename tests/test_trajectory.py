@@ -9,7 +9,10 @@ from cnnslam.io.trajectory import read_kitti_poses, read_tum, write_kitti_poses,
 
 def _poses(n=5):
     return np.stack(
-        [make_pose(rpy_to_matrix(0.01 * k, -0.02 * k, 0.3 * k), [k, 0.5 * k, -0.1 * k]) for k in range(n)]
+        [
+            make_pose(rpy_to_matrix(0.01 * k, -0.02 * k, 0.3 * k), [k, 0.5 * k, -0.1 * k])
+            for k in range(n)
+        ]
     )
 
 
@@ -34,7 +37,11 @@ def test_tum_round_trip_keeps_nanoseconds(tmp_path):
 
 @pytest.mark.parametrize(
     "text, fragment",
-    [("1 2 3\n", "expected 12 numbers"), ("", "no poses"), ("1 0 0 0 0 1 0 0 0 0 1 x\n", "not a number")],
+    [
+        ("1 2 3\n", "expected 12 numbers"),
+        ("", "no poses"),
+        ("1 0 0 0 0 1 0 0 0 0 1 x\n", "not a number"),
+    ],
 )
 def test_bad_kitti_files_rejected(tmp_path, text, fragment):
     path = tmp_path / "bad.txt"

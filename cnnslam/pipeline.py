@@ -1,0 +1,341 @@
+# SPDX-License-Identifier: MIT
+"""The mapping job: log -> CNN translations + IMU rotations -> pose graph -> map, results folder."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections import defaultdict, deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cnnslam import factories
+from cnnslam.config import Config, dump_config
+from cnnslam.errors import InputError
+from cnnslam.geometry import inv_pose, make_pose
+from cnnslam.io.atomic import atomic_write
+from cnnslam.io.registry import open_log
+from cnnslam.io.trajectory import write_kitti_poses, write_tum
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class MapSummary:
+    """What a mapping run did, as written to summary.json."""
+
+    log: str
+    output: str
+    scans: int = 0
+    distance_m: float = 0.0
+    wall_s: float = 0.0
+    scans_per_s: float = 0.0
+    stage_s: dict = field(default_factory=dict)
+    map_points: int = 0
+    rotation_source: dict = field(default_factory=dict)
+    optimizer: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    interrupted: bool = False
+    evaluation: dict | None = None
+
+    def format(self) -> str:
+        """A few lines for the terminal."""
+        stages = ", ".join(f"{k} {v:.2f}s" for k, v in self.stage_s.items())
+        lines = [
+            f"mapped {self.scans} scans, {self.distance_m:.1f} m, in {self.wall_s:.1f} s "
+            f"({self.scans_per_s:.1f} scans/s); map {self.map_points} points",
+            f"stages: {stages}",
+            f"rotation from: {self.rotation_source}",
+        ]
+        if self.evaluation:
+            e = self.evaluation
+            lines.append(
+                f"against ground truth: KITTI t_err {e['t_err_pct']:.2f} %, "
+                f"r_err {e['r_err_deg_100m']:.3f} deg/100m, ATE {e['ate_rmse_m']:.3f} m"
+            )
+        if self.interrupted:
+            lines.append("interrupted: results hold the scans finished before the stop")
+        lines.append(f"results in {self.output}")
+        return "\n".join(lines)
+
+
+class _Timer:
+    """Accumulates seconds per stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = defaultdict(float)
+
+    def __call__(self, stage: str):
+        timer = self
+
+        class _Span:
+            def __enter__(self):
+                self.t0 = time.perf_counter()
+
+            def __exit__(self, *exc):
+                timer.seconds[stage] += time.perf_counter() - self.t0
+
+        return _Span()
+
+
+class Mapper:
+    """Offline map building from one log (paper Sec. IV: CNN odometry with IMU rotations)."""
+
+    def __init__(self, config: Config, log_path: str | Path, out_dir: str | Path, progress=None):
+        self.config = config
+        self.log_path = Path(log_path)
+        self.out_dir = Path(out_dir)
+        self.progress = progress
+        self.timer = _Timer()
+        self.summary = MapSummary(log=str(self.log_path), output=str(self.out_dir))
+        self.stamps_ns: list[int] = []
+        self.rotation_source: dict[str, int] = defaultdict(int)
+
+    def run(self) -> MapSummary:
+        """Odometry, optimisation, map and results, in that order."""
+        t0 = time.perf_counter()
+        self._open_log()
+        self._load_models()
+        self._estimate_odometry()
+        self._optimize()
+        self._build_map()
+        self._evaluate()
+        self.summary.wall_s = time.perf_counter() - t0
+        self._write_results()
+        return self.summary
+
+    # Steps -------------------------------------------------------------------------------------
+
+    def _open_log(self) -> None:
+        cfg = self.config.input
+        if not self.log_path.exists():
+            raise InputError(f"{self.log_path}: log not found")
+        with self.timer("read"):
+            self.reader = open_log(
+                self.log_path,
+                lidar_topic=cfg.lidar_topic,
+                imu_topic=cfg.imu_topic,
+                gt_topic=cfg.gt_topic,
+            )
+            self.imu = self.reader.imu()
+            self.gt = self.reader.ground_truth()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+
+    def _load_models(self) -> None:
+        with self.timer("load"):
+            self.translation_model = factories.translation_model(self.config.model)
+            self.encoder = self.translation_model.encoder()
+            self.rotation_model = None  # loaded on first need: logs with an IMU never pay for it
+            self.ring_filler = factories.ring_filler(self.config.input)
+            self.graph = factories.pose_graph(self.config.graph)
+            self.imu_rotations = (
+                factories.imu_rotations(self.config.imu, self.imu) if self.imu is not None else None
+            )
+        if self.imu_rotations is None:
+            self._warn("the log has no IMU topic: rotation comes from the rotation network")
+
+    def _scans(self):
+        """Scans of the log after the configured skip, up to max_scans, with rings filled."""
+        cfg = self.config.input
+        n_used = 0
+        it = iter(self.reader)
+        for k, scan in enumerate(it):
+            if k < cfg.skip_scans:
+                continue
+            if cfg.max_scans is not None and n_used >= cfg.max_scans:
+                break
+            if len(scan) < cfg.min_points_per_scan:
+                self._warn(
+                    f"scan at {scan.stamp_ns} ns has {len(scan)} points: skipped", count=True
+                )
+                continue
+            n_used += 1
+            yield self.ring_filler(scan)
+
+    def _estimate_odometry(self) -> None:
+        """One pass over the log: a translation factor and a rotation factor per step."""
+        T_prev = np.eye(4)
+        self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
+        try:
+            for scan in self._timed_iter(self._scans(), "read"):
+                i = len(self.stamps_ns)
+                with self.timer("encode"):
+                    image = self.encoder.encode_scan(scan)
+                    self._recent.append(image)
+                with self.timer("cnn"):
+                    pred = self.translation_model.push(image)
+                with self.timer("imu"):
+                    rotation = self._rotation(i, scan.stamp_ns) if i > 0 else None
+                with self.timer("graph"):
+                    if i == 0:
+                        self.graph.add_pose(0, np.eye(4))  # anchored by the graph's prior
+                    else:
+                        t, t_cov = pred
+                        R, R_cov = rotation
+                        T_prev = T_prev @ make_pose(R, t)
+                        self.graph.add_pose(i, T_prev)
+                        self.graph.add_rotation(i - 1, i, R, R_cov)
+                        self.graph.add_translation(i - 1, i, t, t_cov)
+                        self._add_imu_factor(i, scan.stamp_ns)
+                    self._add_gravity(i, scan.stamp_ns)
+                    if self.config.graph.mode == "incremental":
+                        self.graph.update()
+                self.stamps_ns.append(scan.stamp_ns)
+                if self.progress is not None:
+                    self.progress(i + 1, self._expected_scans())
+        except KeyboardInterrupt:
+            self.summary.interrupted = True
+            log.warning("interrupted after %d scans: finishing with those", len(self.stamps_ns))
+        if len(self.stamps_ns) < 2:
+            raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
+        self.summary.scans = len(self.stamps_ns)
+        self.summary.rotation_source = dict(self.rotation_source)
+
+    def _rotation(self, i: int, stamp_ns: int):
+        """Relative rotation of step i-1 -> i: IMU when it covers the step, else the network."""
+        t0 = self.stamps_ns[i - 1]
+        if self.imu_rotations is not None:
+            result = self.imu_rotations.between(t0, stamp_ns)
+            if result is not None:
+                self.rotation_source["imu"] += 1
+                return result
+            self._warn("IMU gap: rotation of the step from the rotation network", count=True)
+        if self.rotation_model is None:
+            self.rotation_model = factories.rotation_model(self.config.model)
+        self.rotation_source["network"] += 1
+        n1 = self.rotation_model.n_previous + 1
+        frames = list(self._recent)[-n1:]
+        frames = [frames[0]] * (n1 - len(frames)) + frames  # warm-up: repeat the oldest
+        return self.rotation_model.predict(np.stack(frames))
+
+    def _add_imu_factor(self, i: int, stamp_ns: int) -> None:
+        """Full-IMU mode (beyond the paper): a preintegrated ImuFactor with velocity and bias."""
+        if self.imu_rotations is None or self.config.graph.imu_mode != "preintegration":
+            return
+        t0 = self.stamps_ns[i - 1]
+        if self.imu_rotations.between(t0, stamp_ns) is not None:
+            pim = self.imu_rotations.preintegrated(t0, stamp_ns)
+            self.graph.add_imu_preintegrated(i - 1, i, pim)
+
+    def _add_gravity(self, i: int, stamp_ns: int) -> None:
+        """Roll/pitch factors; the world is the first scan frame, whose gravity is the reference."""
+        if self.imu_rotations is None or not self.config.imu.use_gravity:
+            return
+        g = self.imu_rotations.gravity(stamp_ns)
+        if i == 0:
+            self._g_world = g if g is not None else np.array([0.0, 0.0, -1.0])
+            self.imu_rotations.g_world = self._g_world
+        if g is not None:
+            self.graph.add_gravity(
+                i, g, self.config.imu.gravity_sigma_rad, g_dir_in_world=self._g_world
+            )
+
+    def _optimize(self) -> None:
+        with self.timer("optimize"):
+            self.summary.optimizer = self.graph.optimize()
+            self.poses = self.graph.poses()
+        steps = np.linalg.norm(np.diff(self.poses[:, :3, 3], axis=0), axis=1)
+        self.summary.distance_m = float(steps.sum())
+
+    def _build_map(self) -> None:
+        """Second pass over the log: every scan moved by its optimised pose into the voxel map."""
+        if not self.config.output.write_map:
+            return
+        cfg = self.config.mapping
+        self.voxel_map = factories.voxel_map(cfg)
+        stamp_index = {s: k for k, s in enumerate(self.stamps_ns)}
+        for scan in self._timed_iter(self._scans(), "read"):
+            k = stamp_index.get(scan.stamp_ns)
+            if k is None or k % cfg.scan_stride:
+                continue
+            with self.timer("map"):
+                xyz = scan.xyz
+                if cfg.deskew and scan.point_time is not None and len(self.poses) > 1:
+                    j = max(k, 1)
+                    motion = inv_pose(self.poses[j - 1]) @ self.poses[j]
+                    xyz = factories.deskew(xyz, scan.point_time, motion, self.scan_period_s())
+                self.voxel_map.add_scan(xyz, scan.intensity, self.poses[k])
+            if k + 1 >= len(self.stamps_ns):
+                break
+        self.summary.map_points = len(self.voxel_map)
+
+    def _evaluate(self) -> None:
+        """Score against the log's ground truth when it has one (LiDAR frame, first scan origin)."""
+        if self.gt is None or len(self.gt) < 2:
+            return
+        self.gt_poses = factories.ground_truth_at(self.gt, np.asarray(self.stamps_ns))
+        self.summary.evaluation = factories.quick_evaluation(self.gt_poses, self.poses)
+
+    def _write_results(self) -> None:
+        out = self.out_dir
+        with self.timer("write"):
+            write_kitti_poses(out / "poses_kitti.txt", self.poses)
+            write_tum(out / "poses_tum.txt", np.asarray(self.stamps_ns), self.poses)
+            with atomic_write(out / "config.yaml") as f:
+                f.write(dump_config(self.config))
+            if self.config.output.write_map and len(self.voxel_map):
+                xyz, intensity = self.voxel_map.points()
+                factories.write_map(out / "map.ply", xyz, intensity, self.config.mapping.color)
+            if self.config.output.write_picture:
+                xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
+                gt = getattr(self, "gt_poses", None)
+                factories.top_view(out / "map_topview.png", self.poses, xyz, gt)
+        self.summary.stage_s = {k: round(v, 3) for k, v in self.timer.seconds.items()}
+        self.summary.scans_per_s = self.summary.scans / max(self.summary.wall_s, 1e-9)
+        with atomic_write(out / "summary.json") as f:
+            json.dump(self.summary.__dict__, f, indent=2, default=float)
+
+    # Helpers -----------------------------------------------------------------------------------
+
+    def _timed_iter(self, iterable, stage: str):
+        it = iter(iterable)
+        while True:
+            with self.timer(stage):
+                try:
+                    item = next(it)
+                except StopIteration:
+                    return
+            yield item
+
+    def _expected_scans(self) -> int | None:
+        n = getattr(self.reader, "num_scans", None)
+        if n is None:
+            return self.config.input.max_scans
+        n = max(n - self.config.input.skip_scans, 0)
+        return min(n, self.config.input.max_scans or n)
+
+    def scan_period_s(self) -> float:
+        if len(self.stamps_ns) < 2:
+            return 0.1
+        return float(np.median(np.diff(self.stamps_ns))) * 1e-9
+
+    def _warn(self, message: str, count: bool = False) -> None:
+        """Warnings go to the log once and into the summary with a count."""
+        for w in self.summary.warnings:
+            if w["message"] == message:
+                w["count"] += 1
+                return
+        log.warning(message)
+        self.summary.warnings.append({"message": message, "count": 1})
+
+
+def run_demo(out_dir: str | Path, seconds: float = 8.0, progress=None) -> MapSummary:
+    """Simulate a short urban drive with the HDL-64E and map it with the shipped model."""
+    from cnnslam.config import Config
+    from cnnslam.simulation import simulate_log
+
+    out_dir = Path(out_dir)
+    log_path = out_dir / "demo.mcap"
+    if not log_path.exists():
+        simulate_log(
+            log_path,
+            world="urban",
+            sensor="hdl64e",
+            imu_grade="oxts-rt3003",
+            seconds=seconds,
+            seed=7,
+        )
+    return Mapper(Config(), log_path, out_dir, progress=progress).run()
