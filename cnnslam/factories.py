@@ -115,7 +115,7 @@ class ImuRotations:
             time_offset_s=self.cfg.time_offset_s,
         )
 
-    def gravity(self, t_ns: int):
+    def gravity(self, t_ns: int, velocity_m_s: np.ndarray | None = None):
         """Unit gravity direction in the LiDAR frame at t, or None while accelerating."""
         return self._lib.gravity_direction(
             self.imu,
@@ -124,6 +124,7 @@ class ImuRotations:
             gravity_m_s2=self.cfg.gravity_m_s2,
             extrinsic_R=self.R_lidar_imu,
             time_offset_s=self.cfg.time_offset_s,
+            velocity_m_s=velocity_m_s,
         )
 
     def preintegrated(self, t0_ns: int, t1_ns: int):

@@ -28,7 +28,7 @@ from gtsam.symbol_shorthand import B, V, X
 log = logging.getLogger(__name__)
 
 WORLD_GRAVITY_DIR = (0.0, 0.0, -1.0)  # gravity points down the world z axis (REP-103, z up)
-VELOCITY_PRIOR_SIGMA_M_S = 10.0  # first velocity of the full-IMU mode: unknown, CNN observes it
+VELOCITY_PRIOR_SIGMA_M_S = 2.0  # weak: the first velocity is only a guess from the poses
 BIAS_PRIOR_SIGMAS = (0.1, 0.1, 0.1, 0.01, 0.01, 0.01)  # accel m/s^2, gyro rad/s at the start
 BIAS_RW_SIGMAS = (3.0e-4, 3.0e-4, 3.0e-4, 2.0e-5, 2.0e-5, 2.0e-5)  # per sqrt(s): accel, gyro
 
@@ -145,7 +145,9 @@ class PoseGraph:
     ) -> None:
         """Full-IMU mode: an ImuFactor between scans i and j with velocity V and bias B states."""
         if not self._values.exists(V(i)):
-            v0 = np.zeros(3)
+            # The log may start moving: the first velocity comes from the pose guesses.
+            Ti, Tj = self._guess(i), self._guess(j)
+            v0 = (Tj[:3, 3] - Ti[:3, 3]) / max(pim.deltaTij(), 1e-6)
             self._insert(V(i), v0)
             self._insert(B(i), gtsam.imuBias.ConstantBias())
             vel_noise = gtsam.noiseModel.Isotropic.Sigma(3, VELOCITY_PRIOR_SIGMA_M_S)

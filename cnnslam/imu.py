@@ -13,6 +13,8 @@ from cnnslam.types import ImuSamples
 GRAVITY_M_S2 = 9.80665
 STATIC_GYRO_STD_RAD_S = 0.02  # above this spread of the gyro the platform is not still
 STATIC_ACCEL_STD_M_S2 = 0.2
+STATIC_MAX_RATE_RAD_S = 0.02  # ~1.1 deg/s: above any MEMS gyro bias, below a turn
+STATIC_MAX_ACCEL_DEV_M_S2 = 0.1  # |mean specific force| - g when still
 GYRO_NOISE_RAD_S_SQRT_HZ = 1.7e-4
 NS = 1e-9
 
@@ -54,6 +56,7 @@ def estimate_gyro_bias(
     window_s: float = 1.0,
     gyro_std_max_rad_s: float = STATIC_GYRO_STD_RAD_S,
     accel_std_max_m_s2: float = STATIC_ACCEL_STD_M_S2,
+    gravity_m_s2: float = GRAVITY_M_S2,
 ) -> np.ndarray | None:
     """Mean gyro over the leading window when the platform is still there, else None."""
     if len(imu) < 2:
@@ -63,6 +66,12 @@ def estimate_gyro_bias(
         return None
     gyro, accel = imu.gyro[sel], imu.accel[sel]
     if gyro.std(axis=0).max() > gyro_std_max_rad_s or accel.std(axis=0).max() > accel_std_max_m_s2:
+        return None
+    # A steady turn at constant speed is as quiet as standing still: still also means no
+    # rotation beyond what a gyro bias can be, and specific force equal to gravity.
+    if np.linalg.norm(gyro.mean(axis=0)) > STATIC_MAX_RATE_RAD_S:
+        return None
+    if abs(np.linalg.norm(accel.mean(axis=0)) - gravity_m_s2) > STATIC_MAX_ACCEL_DEV_M_S2:
         return None
     return gyro.mean(axis=0)
 
@@ -114,8 +123,13 @@ def gravity_direction(
     gravity_m_s2: float = GRAVITY_M_S2,
     extrinsic_R: np.ndarray | None = None,
     time_offset_s: float = 0.0,
+    velocity_m_s: np.ndarray | None = None,
 ) -> np.ndarray | None:
-    """Unit direction of gravity (down) in the LiDAR frame at t, or None while accelerating."""
+    """Unit direction of gravity (down) in the LiDAR frame at t, or None while accelerating.
+
+    velocity_m_s (LiDAR frame), when known, removes the centripetal term w x v of a turn, which
+    tilts the measured direction without changing its length.
+    """
     t = t_ns + int(round(time_offset_s / NS))
     half = int(0.5 * window_s / NS)
     sel = (imu.stamp_ns >= t - half) & (imu.stamp_ns <= t + half)
@@ -123,6 +137,11 @@ def gravity_direction(
         return None
     # The accelerometer measures specific force: at rest it points up, against gravity.
     a = imu.accel[sel].mean(axis=0)
+    if velocity_m_s is not None:
+        v = np.asarray(velocity_m_s, dtype=np.float64)
+        if extrinsic_R is not None:
+            v = np.asarray(extrinsic_R, dtype=np.float64).T @ v
+        a = a - np.cross(imu.gyro[sel].mean(axis=0), v)
     norm = float(np.linalg.norm(a))
     if abs(norm - gravity_m_s2) > tolerance_m_s2:
         return None

@@ -3,8 +3,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
+import signal
+import threading
 import time
 from collections import defaultdict, deque
 from dataclasses import dataclass, field
@@ -93,18 +96,20 @@ class Mapper:
         self.summary = MapSummary(log=str(self.log_path), output=str(self.out_dir))
         self.stamps_ns: list[int] = []
         self.rotation_source: dict[str, int] = defaultdict(int)
+        self._stop_requested = False  # set by the first Ctrl-C: stop reading, keep the rest
 
     def run(self) -> MapSummary:
         """Odometry, optimisation, map and results, in that order."""
         t0 = time.perf_counter()
-        self._open_log()
-        self._load_models()
-        self._estimate_odometry()
-        self._optimize()
-        self._build_map()
-        self._evaluate()
-        self.summary.wall_s = time.perf_counter() - t0
-        self._write_results()
+        with _deferred_interrupt(self):
+            self._open_log()
+            self._load_models()
+            self._estimate_odometry()
+            self._optimize()
+            self._build_map()
+            self._evaluate()
+            self.summary.wall_s = time.perf_counter() - t0
+            self._write_results()
         return self.summary
 
     # Steps -------------------------------------------------------------------------------------
@@ -161,6 +166,8 @@ class Mapper:
         self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
         try:
             for scan in self._timed_iter(self._scans(), "read"):
+                if self._stop_requested:
+                    raise KeyboardInterrupt
                 i = len(self.stamps_ns)
                 with self.timer("encode"):
                     image = self.encoder.encode_scan(scan)
@@ -179,8 +186,8 @@ class Mapper:
                         self.graph.add_pose(i, T_prev)
                         self.graph.add_rotation(i - 1, i, R, R_cov)
                         self.graph.add_translation(i - 1, i, t, t_cov)
+                        self._add_gravity(i, scan.stamp_ns, t)
                         self._add_imu_factor(i, scan.stamp_ns)
-                    self._add_gravity(i, scan.stamp_ns)
                     if self.config.graph.mode == "incremental":
                         self.graph.update()
                 self.stamps_ns.append(scan.stamp_ns)
@@ -220,18 +227,23 @@ class Mapper:
             pim = self.imu_rotations.preintegrated(t0, stamp_ns)
             self.graph.add_imu_preintegrated(i - 1, i, pim)
 
-    def _add_gravity(self, i: int, stamp_ns: int) -> None:
-        """Roll/pitch factors; the world is the first scan frame, whose gravity is the reference."""
+    def _add_gravity(self, i: int, stamp_ns: int, t: np.ndarray) -> None:
+        """Roll/pitch factors for scans i-1 and i from the accelerometer; the world is the first
+        scan's frame, whose measured gravity is the reference. t (the step's translation) gives
+        the velocity that removes the centripetal acceleration of turns."""
         if self.imu_rotations is None or not self.config.imu.use_gravity:
             return
-        g = self.imu_rotations.gravity(stamp_ns)
-        if i == 0:
-            self._g_world = g if g is not None else np.array([0.0, 0.0, -1.0])
-            self.imu_rotations.g_world = self._g_world
-        if g is not None:
-            self.graph.add_gravity(
-                i, g, self.config.imu.gravity_sigma_rad, g_dir_in_world=self._g_world
-            )
+        dt = (stamp_ns - self.stamps_ns[i - 1]) * 1e-9
+        v = np.asarray(t) / max(dt, 1e-3)
+        for k, stamp in ((0, self.stamps_ns[0]), (i, stamp_ns)) if i == 1 else ((i, stamp_ns),):
+            g = self.imu_rotations.gravity(stamp, velocity_m_s=v)
+            if k == 0:
+                self._g_world = g if g is not None else np.array([0.0, 0.0, -1.0])
+                self.imu_rotations.g_world = self._g_world
+            if g is not None:
+                self.graph.add_gravity(
+                    k, g, self.config.imu.gravity_sigma_rad, g_dir_in_world=self._g_world
+                )
 
     def _optimize(self) -> None:
         with self.timer("optimize"):
@@ -320,6 +332,27 @@ class Mapper:
                 return
         log.warning(message)
         self.summary.warnings.append({"message": message, "count": 1})
+
+
+@contextlib.contextmanager
+def _deferred_interrupt(mapper: Mapper):
+    """The first Ctrl-C ends the odometry pass at a scan boundary, so the graph stays whole and
+    the scans done so far are still optimised, mapped and written; a second one stops at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        if mapper._stop_requested:
+            raise KeyboardInterrupt
+        mapper._stop_requested = True
+        log.warning("Ctrl-C: finishing with the scans read so far (again to stop at once)")
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def run_demo(out_dir: str | Path, seconds: float = 8.0, progress=None) -> MapSummary:
