@@ -114,13 +114,22 @@ def test_encode_log_caches_and_matches_ground_truth(tmp_path, monkeypatch):
 
 
 def test_yaw_augmentation_turns_targets_with_the_columns():
+    from cnnslam.geometry import rot_z
+
     enc = Encoder(16)
     seq = datasets.synthetic_sequence(4, enc, seed=3)
-    ds = datasets.PairDataset([seq], 1, "Rt", np.ones(6), augment_yaw=True, seed=0)
-    x, y = ds[2]
-    plain = datasets.PairDataset([seq], 1, "Rt", np.ones(6))[2][1]
-    assert np.linalg.norm(y[:3]) == pytest.approx(float(np.linalg.norm(plain[:3])), rel=1e-5)
-    assert x.shape == (2, 3, 16, 360)
+    ds = datasets.PairDataset([seq], 1, "Rt", np.ones(6), augment_yaw_deg=20.0, seed=0)
+    plain_x, plain_y = datasets.PairDataset([seq], 1, "Rt", np.ones(6))[2]
+    shifts = set()
+    for _ in range(8):
+        x, y = ds[2]
+        # Which column shift was applied, and did the targets turn by the same angle?
+        s = next(k for k in range(-20, 21) if np.array_equal(np.roll(plain_x, k, axis=-1), x))
+        Rz = rot_z(np.radians(s))
+        assert np.allclose(y[:3], Rz @ plain_y[:3].numpy(), atol=1e-5)
+        assert np.allclose(y[3:], Rz @ plain_y[3:].numpy(), atol=1e-5)
+        shifts.add(s)
+    assert len(shifts) > 1 and max(abs(s) for s in shifts) <= 20
 
 
 def test_yaw_classifier_trains_on_fine_matrices(tmp_path):

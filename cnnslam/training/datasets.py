@@ -179,7 +179,7 @@ class PairDataset(Dataset):
         n_previous: int,
         kind: str,
         scale: np.ndarray,
-        augment_yaw: bool = False,
+        augment_yaw_deg: float = 0.0,
         seed: int = 0,
     ) -> None:
         self.seqs = sequences
@@ -188,7 +188,7 @@ class PairDataset(Dataset):
         self.scale = np.asarray(scale, dtype=np.float32)
         self.targets = [motion_targets(s.motion) for s in sequences]
         self.index = [(i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s))]
-        self.augment_yaw = augment_yaw
+        self.augment_yaw_deg = augment_yaw_deg
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -198,10 +198,12 @@ class PairDataset(Dataset):
         i, f = self.index[k]
         frames = np.array(self.seqs[i].images[f - self.n : f + 1], dtype=np.float32)
         target = self.targets[i][f].copy()
-        if self.augment_yaw:
+        if self.augment_yaw_deg > 0:
             # The whole sample seen by a sensor turned by s cones: a column shift of every frame
-            # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T).
-            s = int(self.rng.integers(frames.shape[-1]))
+            # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T). Small turns
+            # only: the vehicle's own shadow and the road ahead fix the sensor's heading.
+            max_cols = int(self.augment_yaw_deg / 360.0 * frames.shape[-1])
+            s = int(self.rng.integers(-max_cols, max_cols + 1))
             frames = np.roll(frames, s, axis=-1)
             Rz = rot_z(2 * np.pi * s / frames.shape[-1])
             target = np.r_[Rz @ target[:3], Rz @ target[3:]]

@@ -79,7 +79,7 @@ class DataSection(_Section):
     val: list[str] = ["08.mcap", "09.mcap", "10.mcap"]
     cache_dir: str = "data/cache"  # encoded matrices (.npy) per log and encoder settings
     synthetic: SyntheticSection | None = None  # set: random in-memory worlds instead of logs
-    augment_yaw: bool = False  # random column shift of every sample (1 deg multiples)
+    augment_yaw_deg: float = 0.0  # random column shift of every sample, up to this many degrees
 
 
 class OptimSection(_Section):
@@ -294,7 +294,7 @@ def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
         return YawClassDataset(train_seqs, a), YawClassDataset(val_seqs, a)
     scale = net.output_scale().numpy()
     n, kind = net.config.n_previous, net.config.kind
-    tr = PairDataset(train_seqs, n, kind, scale, cfg.data.augment_yaw, seed=cfg.seed)
+    tr = PairDataset(train_seqs, n, kind, scale, cfg.data.augment_yaw_deg, seed=cfg.seed)
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
 

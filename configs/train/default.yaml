@@ -18,9 +18,9 @@ data:
   train: [00.mcap, 01.mcap, 02.mcap, 03.mcap, 04.mcap, 05.mcap, 06.mcap, 07.mcap]
   val: [08.mcap, 09.mcap, 10.mcap]
   cache_dir: data/cache   # encoded matrices, one .npy per log and encoder setting
-  augment_yaw: true        # random whole-degree column shift per sample (targets turn with it)
+  augment_yaw_deg: 5.0      # random column shift up to +-5 deg (targets turn with it)
 optim:
-  epochs: 10
+  epochs: 16
   batch_size: 16       # per process under torchrun
   lr: 0.001
   weight_decay: 1.0e-5

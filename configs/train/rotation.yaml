@@ -16,7 +16,7 @@ data:
   train: [00.mcap, 01.mcap, 02.mcap, 03.mcap, 04.mcap, 05.mcap, 06.mcap, 07.mcap]
   val: [08.mcap, 09.mcap, 10.mcap]
   cache_dir: data/cache
-  augment_yaw: true
+  augment_yaw_deg: 5.0      # random column shift up to +-5 deg (targets turn with it)
 optim:
   epochs: 10
   batch_size: 16
