@@ -56,7 +56,9 @@ class ImuConfig(_Section):
     max_gap_s: float = 0.05  # longer holes in the IMU stream count as gaps
     use_gravity: bool = True  # roll/pitch factors from the accelerometer when not accelerating
     gravity_accel_tolerance_m_s2: float = 0.3  # |a| - g beyond this: no gravity factor
-    gravity_sigma_rad: float = 0.05  # unmodelled forward acceleration of 0.5 m/s^2 tilts it 0.05 rad
+    gravity_sigma_rad: float = (
+        0.05  # unmodelled forward acceleration of 0.5 m/s^2 tilts it 0.05 rad
+    )
 
 
 class GraphConfig(_Section):

@@ -7,7 +7,7 @@ import logging
 
 import numpy as np
 
-from cnnslam.geometry import so3_log, transform_points
+from cnnslam.geometry import so3_log
 
 log = logging.getLogger(__name__)
 
@@ -48,9 +48,20 @@ def deskew(
         w, v = motion[:3], motion[3:]
     else:
         raise ValueError(f"motion must be a (4, 4) pose or a (6,) twist, got shape {motion.shape}")
-    t = np.asarray(point_time_s, dtype=np.float64)[:, None]
-    p = np.asarray(xyz, dtype=np.float64)
-    out = _rotate_by_vectors(w[None, :] * t, p) + v[None, :] * t
+    # Constant angular velocity: every point turns about the same axis k by |w| t, so Rodrigues'
+    # formula needs only per-point sines and cosines and two matrix products.
+    dtype = np.float64 if np.asarray(xyz).dtype == np.float64 else np.float32
+    p = np.asarray(xyz, dtype=dtype)
+    t = np.asarray(point_time_s, dtype=dtype)
+    theta = float(np.linalg.norm(w))
+    out = p + t[:, None] * v.astype(dtype)[None, :]
+    if theta > 1e-9:
+        k = (w / theta).astype(dtype)
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]], dtype)
+        a = theta * t
+        c, s = np.cos(a), np.sin(a)
+        out += p * (c - 1.0)[:, None] + (p @ K.T) * s[:, None]
+        out += np.outer((p @ k) * (1.0 - c), k)
     return out.astype(np.asarray(xyz).dtype, copy=False)
 
 
@@ -91,16 +102,24 @@ class VoxelMap:
         self, xyz_sensor: np.ndarray, intensity: np.ndarray | None, T_world_sensor: np.ndarray
     ) -> None:
         """Range-gate a scan in the sensor frame, move it into the world and queue its voxels."""
-        xyz_sensor = np.asarray(xyz_sensor)
-        r = np.linalg.norm(xyz_sensor, axis=1)
-        keep = (r >= self.min_range_m) & (r <= self.max_range_m)
-        xyz = transform_points(np.asarray(T_world_sensor, np.float64), xyz_sensor[keep])
+        xyz_sensor = np.asarray(xyz_sensor, dtype=np.float32)
+        r2 = np.einsum("ij,ij->i", xyz_sensor, xyz_sensor)
+        keep = (r2 >= self.min_range_m**2) & (r2 <= self.max_range_m**2)
+        T = np.asarray(T_world_sensor, np.float64)
+        # float32 is exact enough near the origin of the sensor; the world offset is added in
+        # float64 so maps far from their origin keep millimetres.
+        local = xyz_sensor[keep] @ T[:3, :3].T.astype(np.float32)
+        xyz = local.astype(np.float64) + T[:3, 3]
         inten = (
             np.zeros(int(keep.sum()), np.float32)
             if intensity is None
             else np.asarray(intensity, np.float32)[keep]
         )
         keys = voxel_keys(xyz, self.voxel_size_m)
+        # Neighbours along a ring often share a voxel: drop those runs before the sort.
+        run = np.ones(len(keys), bool)
+        run[1:] = keys[1:] != keys[:-1]
+        keys, xyz, inten = keys[run], xyz[run], inten[run]
         keys, first = np.unique(keys, return_index=True)
         valid = keys >= 0
         keys, first = keys[valid], first[valid]

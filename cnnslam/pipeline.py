@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
+import queue
 import signal
 import threading
 import time
@@ -303,7 +304,9 @@ class Mapper:
     # Helpers -----------------------------------------------------------------------------------
 
     def _timed_iter(self, iterable, stage: str):
-        it = iter(iterable)
+        """Items of iterable read ahead by a thread (decoding overlaps the maths); the time spent
+        waiting for them is charged to stage."""
+        it = _prefetch(iterable, depth=4)
         while True:
             with self.timer(stage):
                 try:
@@ -332,6 +335,41 @@ class Mapper:
                 return
         log.warning(message)
         self.summary.warnings.append({"message": message, "count": 1})
+
+
+def _prefetch(iterable, depth: int = 4):
+    """Iterate in a background thread, handing items (and its exception) over a bounded queue."""
+    q: queue.Queue = queue.Queue(maxsize=depth)
+    done = object()
+    stop = threading.Event()
+
+    def work():
+        try:
+            for item in iterable:
+                while not stop.is_set():
+                    try:
+                        q.put(item, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            q.put(done)
+        except BaseException as e:  # handed to the consumer, raised there
+            q.put(e)
+
+    thread = threading.Thread(target=work, daemon=True, name="cnnslam-reader")
+    thread.start()
+    try:
+        while True:
+            item = q.get()
+            if item is done:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
 
 
 @contextlib.contextmanager

@@ -34,8 +34,16 @@ def drive(tmp_path_factory):
         cam[k] = cam[k - 1] @ step
     write_kitti_poses(d / "cam.txt", np.stack(cam))
     log = d / "drive.mcap"
-    simulate_log(log, world="urban", sensor="vlp16", imu_grade="oxts-rt3003",
-                 trajectory=d / "cam.txt", max_scans=N_SCANS, seed=5, moving_objects=False)
+    simulate_log(
+        log,
+        world="urban",
+        sensor="vlp16",
+        imu_grade="oxts-rt3003",
+        trajectory=d / "cam.txt",
+        max_scans=N_SCANS,
+        seed=5,
+        moving_objects=False,
+    )
     gt = read_kitti_poses(d / "drive.gt_kitti.txt")
     return log, gt
 
@@ -74,7 +82,9 @@ class OracleRotations:
 
 
 def _run(monkeypatch, log, gt, out, overrides=None, **oracle):
-    monkeypatch.setattr(factories, "translation_model", lambda cfg: OracleTranslations(gt, **oracle))
+    monkeypatch.setattr(
+        factories, "translation_model", lambda cfg: OracleTranslations(gt, **oracle)
+    )
     monkeypatch.setattr(factories, "rotation_model", lambda cfg: OracleRotations(gt))
     cfg = load_config(None, overrides or {})
     return Mapper(cfg, log, out).run()
@@ -178,8 +188,9 @@ def test_gyro_bias_is_removed_from_a_static_start(tmp_path):
     t = np.arange(0, 5.0, 0.01)
     bias = np.array([0.002, -0.001, 0.003])  # rad/s
     rate = np.where(t[:, None] > 1.0, [0.0, 0.0, 0.1], 0.0)  # still for 1 s, then turn
-    imu = ImuSamples((t * 1e9).astype(np.int64), rate + bias,
-                     np.tile([0.0, 0.0, 9.80665], (len(t), 1)))
+    imu = ImuSamples(
+        (t * 1e9).astype(np.int64), rate + bias, np.tile([0.0, 0.0, 9.80665], (len(t), 1))
+    )
     rot = factories.imu_rotations(ImuConfig(), imu)
     R, _ = rot.between(int(2e9), int(4e9))
     assert np.allclose(so3_log(R), [0, 0, 0.2], atol=1e-4)
@@ -187,8 +198,9 @@ def test_gyro_bias_is_removed_from_a_static_start(tmp_path):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "cnnslam.cli", *args], capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "cnnslam.cli", *args], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_cli_bad_input_is_one_line(tmp_path):
