@@ -222,7 +222,7 @@ def demo(
     output: Annotated[Path, typer.Option("-o", "--output", help="Results folder.")] = Path(
         "results/demo"
     ),
-    seconds: Annotated[float, typer.Option(help="Length of the simulated drive.")] = 8.0,
+    seconds: Annotated[float, typer.Option(help="Length of the simulated drive.")] = 12.0,
 ) -> None:
     """The main job on the embedded default: simulate a short log, map it with the shipped model."""
     from cnnslam.pipeline import run_demo

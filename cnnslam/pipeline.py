@@ -393,7 +393,7 @@ def _deferred_interrupt(mapper: Mapper):
         signal.signal(signal.SIGINT, previous)
 
 
-def run_demo(out_dir: str | Path, seconds: float = 8.0, progress=None) -> MapSummary:
+def run_demo(out_dir: str | Path, seconds: float = 12.0, progress=None) -> MapSummary:
     """Simulate a short urban drive with the HDL-64E and map it with the shipped model."""
     from cnnslam.config import Config
     from cnnslam.simulation import simulate_log

@@ -2,6 +2,7 @@
 """Simulator: IMU consistency, motion distortion, determinism, option checks, ground truth."""
 
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from cnnslam.simulation.motion import (
 )
 from cnnslam.simulation.world import World
 
-KITTI_POSES = "../shared/data/kitti_odometry/poses/00.txt"
+KITTI_POSES = Path(__file__).resolve().parents[1].parent / "shared/data/kitti_odometry/poses/00.txt"
 
 
 def _straight(speed_mps: float, seconds: float = 3.0) -> Trajectory:
@@ -153,6 +154,8 @@ def test_bad_trajectory_file_is_rejected(tmp_path):
 
 
 def test_kitti_trajectory_is_the_lidar_path():
+    if not KITTI_POSES.is_file():
+        pytest.skip(f"shared KITTI data absent: {KITTI_POSES}")
     traj = kitti_trajectory(KITTI_POSES, max_scans=60)
     T_cam = read_kitti_poses(KITTI_POSES)[:60]
     T_lidar = inv_pose(KITTI_TR_00_02) @ T_cam @ KITTI_TR_00_02

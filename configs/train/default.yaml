@@ -1,7 +1,8 @@
 # The shipped translation model (CNN-t, paper Sec. III-B) trained on the simulated suite
 # written by `cnnslam dataset`: sequences 00-07 train, 08-10 validation, as the paper splits KITTI.
-# About 20-25 min on 2 CPU cores (~55 ms per sample forward+backward at 64 x 360, N = 1:
-# ~2 min an epoch), plus a one-time encoding of the logs into data/cache.
+# About 25 min on 2 CPU cores (~50 s an epoch of 120 batches), plus a one-time encoding of
+# the logs into data/cache. The shipped file is the LAST checkpoint (08-10 are monitored, not
+# used to pick a checkpoint).
 network:
   kind: t              # t: translation, R: rotation, Rt: both
   n_previous: 1        # N previous frames paired with the current one (Table I: N = 1..7)
@@ -20,11 +21,12 @@ data:
   cache_dir: data/cache   # encoded matrices, one .npy per log and encoder setting
   augment_yaw_deg: 5.0      # random column shift up to +-5 deg (targets turn with it)
 optim:
-  epochs: 16
+  epochs: 28
   batch_size: 16       # per process under torchrun
   lr: 0.001
   weight_decay: 1.0e-5
-  loss: nll            # Gaussian NLL: the per-axis variance becomes the factor covariance
+  loss: mse            # L2 on the mean; the log-variance regresses the detached residual
+                       # (NLL let the net explain errors away with a large variance)
   mse_warmup_epochs: 1
   grad_clip: 10.0
   max_steps_per_epoch: 120  # 1920 random samples an epoch: ~2 min on 2 cores (64 x 360)
