@@ -132,6 +132,30 @@ def test_yaw_augmentation_turns_targets_with_the_columns():
     assert len(shifts) > 1 and max(abs(s) for s in shifts) <= 20
 
 
+def test_stride_and_reverse_augmentation_targets():
+    from cnnslam.geometry import inv_pose
+
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(8, enc, seed=4)
+    T = datasets._compose(seq.motion)
+    ds = datasets.PairDataset([seq], 1, "Rt", np.ones(6), seed=0, max_stride=3, reverse_prob=0.5)
+    seen = set()
+    for _ in range(40):
+        x, y = ds[5]  # frame 6 of the sequence (index starts at frame 1)
+        f = 6
+        matches = []
+        for s in (1, 2, 3):
+            for rev in (False, True):
+                a, b = (f, f - s) if rev else (f - s, f)
+                want = datasets.motion_targets((inv_pose(T[a]) @ T[b])[None])[0]
+                frames = np.stack([seq.images[a], seq.images[b]])
+                if np.array_equal(x.numpy(), frames) and np.allclose(y.numpy(), want, atol=1e-5):
+                    matches.append((s, rev))
+        assert len(matches) == 1
+        seen.add(matches[0])
+    assert len(seen) == 6  # every stride, both directions
+
+
 def test_yaw_classifier_trains_on_fine_matrices(tmp_path):
     cfg = _cfg(
         tmp_path,

@@ -171,7 +171,13 @@ def motion_targets(motion: np.ndarray) -> np.ndarray:
 
 
 class PairDataset(Dataset):
-    """Samples (frames n-N..n [N+1, 3, rings, cols], target) for the regression networks."""
+    """Samples (frames n-N..n [N+1, 3, rings, cols], target) for the regression networks.
+
+    Augmentations (training only) make the same place appear with different motions, so the
+    network must read the motion from the two frames instead of recognising the place and
+    recalling its speed: a frame stride s (pairs n-s, n: s times the motion), time reversal
+    (the pair swapped, the inverse motion; N = 1 only) and small yaw turns of the sensor.
+    """
 
     def __init__(
         self,
@@ -181,14 +187,19 @@ class PairDataset(Dataset):
         scale: np.ndarray,
         augment_yaw_deg: float = 0.0,
         seed: int = 0,
+        max_stride: int = 1,
+        reverse_prob: float = 0.0,
     ) -> None:
         self.seqs = sequences
         self.n = n_previous
         self.cols = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}[kind]
         self.scale = np.asarray(scale, dtype=np.float32)
         self.targets = [motion_targets(s.motion) for s in sequences]
+        self.poses = [_compose(s.motion) for s in sequences]
         self.index = [(i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s))]
         self.augment_yaw_deg = augment_yaw_deg
+        self.max_stride = max(1, int(max_stride))
+        self.reverse_prob = reverse_prob if n_previous == 1 else 0.0
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -196,8 +207,20 @@ class PairDataset(Dataset):
 
     def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
         i, f = self.index[k]
-        frames = np.array(self.seqs[i].images[f - self.n : f + 1], dtype=np.float32)
-        target = self.targets[i][f].copy()
+        stride = 1
+        if self.max_stride > 1:
+            stride = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
+        first = f - self.n * stride
+        frames = np.array(self.seqs[i].images[first : f + 1 : stride], dtype=np.float32)
+        if stride == 1:
+            target = self.targets[i][f].copy()
+        else:
+            T = self.poses[i]
+            target = motion_targets((inv_pose(T[f - stride]) @ T[f])[None])[0]
+        if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
+            T = self.poses[i]
+            frames = frames[::-1].copy()
+            target = motion_targets((inv_pose(T[f]) @ T[f - stride])[None])[0]
         if self.augment_yaw_deg > 0:
             # The whole sample seen by a sensor turned by s cones: a column shift of every frame
             # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T). Small turns
@@ -209,6 +232,15 @@ class PairDataset(Dataset):
             target = np.r_[Rz @ target[:3], Rz @ target[3:]]
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
+
+
+def _compose(motion: np.ndarray) -> np.ndarray:
+    """Poses (F, 4, 4) in the first frame from per-frame motions (motion[0] is the identity)."""
+    T = np.empty_like(motion)
+    T[0] = motion[0]
+    for f in range(1, len(motion)):
+        T[f] = T[f - 1] @ motion[f]
+    return T
 
 
 class YawClassDataset(Dataset):

@@ -80,6 +80,8 @@ class DataSection(_Section):
     cache_dir: str = "data/cache"  # encoded matrices (.npy) per log and encoder settings
     synthetic: SyntheticSection | None = None  # set: random in-memory worlds instead of logs
     augment_yaw_deg: float = 0.0  # random column shift of every sample, up to this many degrees
+    augment_max_stride: int = 1  # pairs (n - s, n) with s drawn in 1..this: s times the motion
+    augment_reverse_prob: float = 0.0  # share of pairs swapped in time (inverse motion; N = 1)
 
 
 class OptimSection(_Section):
@@ -294,7 +296,16 @@ def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
         return YawClassDataset(train_seqs, a), YawClassDataset(val_seqs, a)
     scale = net.output_scale().numpy()
     n, kind = net.config.n_previous, net.config.kind
-    tr = PairDataset(train_seqs, n, kind, scale, cfg.data.augment_yaw_deg, seed=cfg.seed)
+    tr = PairDataset(
+        train_seqs,
+        n,
+        kind,
+        scale,
+        cfg.data.augment_yaw_deg,
+        seed=cfg.seed,
+        max_stride=cfg.data.augment_max_stride,
+        reverse_prob=cfg.data.augment_reverse_prob,
+    )
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
 

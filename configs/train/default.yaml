@@ -1,10 +1,11 @@
-# The shipped translation model (CNN-t, paper Sec. III-B) trained on the simulated suite
+# The shipped model (CNN-Rt, paper Sec. III-B: translation and rotation from one network; the
+# pipeline reads its translation, and its rotation for logs without IMU) trained on the suite
 # written by `cnnslam dataset`: sequences 00-07 train, 08-10 validation, as the paper splits KITTI.
 # About 25 min on 2 CPU cores (~50 s an epoch of 120 batches), plus a one-time encoding of
 # the logs into data/cache. The shipped file is the LAST checkpoint (08-10 are monitored, not
 # used to pick a checkpoint).
 network:
-  kind: t              # t: translation, R: rotation, Rt: both
+  kind: Rt             # t: translation, R: rotation, Rt: both
   n_previous: 1        # N previous frames paired with the current one (Table I: N = 1..7)
   channels: [16, 32, 64]  # conv widths; 64 x 360 input -> 64 x 8 x 45 features per pair
   hidden: 128          # fully connected layer
@@ -21,7 +22,7 @@ data:
   cache_dir: data/cache   # encoded matrices, one .npy per log and encoder setting
   augment_yaw_deg: 5.0      # random column shift up to +-5 deg (targets turn with it)
 optim:
-  epochs: 28
+  epochs: 30
   batch_size: 16       # per process under torchrun
   lr: 0.001
   weight_decay: 1.0e-5
