@@ -1,0 +1,158 @@
+# SPDX-License-Identifier: MIT
+"""End-to-end speed of `cnnslam map` on a log, per stage, against KISS-ICP on the same scans.
+
+Target (issue): >= 20 scans/s end to end on 2 CPU cores for an HDL-64E log. `--memory` runs the
+mapper alone on a (long) log and reports the peak resident memory, sampled along the run too,
+so a growing map or graph shows up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from cnnslam.config import load_config  # noqa: E402
+from cnnslam.pipeline import Mapper  # noqa: E402
+
+TARGET_SCANS_PER_S = 20.0
+NOT_PROCESSING = ("read", "load")  # I/O and one-off set-up inside the wall time
+OUTSIDE_WALL = ("write",)  # Mapper.run() stops its wall clock before writing the results
+
+
+def rss_mib() -> float:
+    """Current resident set size (MiB), from /proc/self/status."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def peak_rss_mib() -> float:
+    """Peak resident set size of this process so far (ru_maxrss is KiB on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def run_mapper(
+    log: str | Path,
+    out_dir: str | Path,
+    max_scans: int | None = None,
+    model: str | None = None,
+    config: str | None = None,
+    threads: int = 2,
+    progress=None,
+):
+    """Mapper(load_config(...), log, out).run(): the summary and the mapper (poses, stamps)."""
+    overrides = {"input": {"max_scans": max_scans}, "model": {"threads": threads}}
+    if model:
+        overrides["model"]["checkpoint"] = str(model)
+    mapper = Mapper(load_config(config, overrides), log, out_dir, progress=progress)
+    t0 = time.perf_counter()
+    summary = mapper.run()
+    mapper.elapsed_s = time.perf_counter() - t0  # summary.wall_s leaves the writing out
+    return summary, mapper
+
+
+def stage_table(summary) -> str:
+    """Seconds, ms per scan and share of the wall time of every stage."""
+    n = max(summary.scans, 1)
+    lines = [f"{'stage':<10} {'s':>8} {'ms/scan':>9} {'share':>7}"]
+    for stage, s in sorted(summary.stage_s.items(), key=lambda kv: -kv[1]):
+        share = 100.0 * s / max(summary.wall_s, 1e-9)
+        if stage in OUTSIDE_WALL:
+            lines.append(f"{stage:<10} {s:>8.2f} {1e3 * s / n:>9.1f}   (after the wall clock)")
+        else:
+            lines.append(f"{stage:<10} {s:>8.2f} {1e3 * s / n:>9.1f} {share:>6.1f}%")
+    other = summary.wall_s - sum(v for k, v in summary.stage_s.items() if k not in OUTSIDE_WALL)
+    lines.append(f"{'(other)':<10} {other:>8.2f} {1e3 * other / n:>9.1f}")
+    lines.append(f"{'wall':<10} {summary.wall_s:>8.2f} {1e3 * summary.wall_s / n:>9.1f}")
+    return "\n".join(lines)
+
+
+def processing_scans_per_s(summary) -> float:
+    """Scans per second without waiting for the reader and loading the models."""
+    busy = summary.wall_s - sum(summary.stage_s.get(k, 0.0) for k in NOT_PROCESSING)
+    return summary.scans / max(busy, 1e-9)
+
+
+def bench_speed(args) -> None:
+    from peers import run_kiss_icp
+
+    with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
+        summary, mapper = run_mapper(
+            args.log, out, args.max_scans, args.model, args.config, args.threads
+        )
+    e2e = summary.scans / mapper.elapsed_s
+    proc = processing_scans_per_s(summary)
+    print(f"cnnslam map {args.log}: {summary.scans} scans in {mapper.elapsed_s:.2f} s")
+    print(
+        f"  end to end      {e2e:7.1f} scans/s   (target >= {TARGET_SCANS_PER_S:g}; "
+        f"results writing included)"
+    )
+    print(
+        f"  summary.json    {summary.scans_per_s:7.1f} scans/s   "
+        f"(its wall_s stops before the writing)"
+    )
+    print(f"  without I/O     {proc:7.1f} scans/s   (read and load stages left out)")
+    print(stage_table(summary))
+    if args.no_peer:
+        return
+    kiss = run_kiss_icp(args.log, max_scans=summary.scans, threads=args.threads)
+    print(
+        f"KISS-ICP on the same {kiss.scans} scans: {kiss.scans_per_s:.1f} scans/s "
+        f"({kiss.seconds:.2f} s, log reading left out)"
+    )
+    print(
+        f"ratio cnnslam / KISS-ICP: {e2e / kiss.scans_per_s:.2f} end to end, "
+        f"{proc / kiss.scans_per_s:.2f} without I/O"
+    )
+
+
+def bench_memory(args) -> None:
+    samples: list[tuple[int, float]] = []
+    every = max(args.sample_every, 1)
+
+    def progress(i: int, total) -> None:
+        if i % every == 0:
+            samples.append((i, rss_mib()))
+
+    base = rss_mib()
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="cnnslam-mem-") as out:
+        summary, _ = run_mapper(
+            args.log, out, args.max_scans, args.model, args.config, args.threads, progress
+        )
+    wall = time.perf_counter() - t0
+    print(
+        f"cnnslam map {args.log}: {summary.scans} scans, {summary.distance_m:.0f} m, "
+        f"{wall:.1f} s, map {summary.map_points} points"
+    )
+    print(f"RSS before the run {base:.0f} MiB; peak (ru_maxrss) {peak_rss_mib():.0f} MiB")
+    for i, mib in samples:
+        print(f"  after scan {i:>6}: RSS {mib:7.0f} MiB")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("log", nargs="?", default="data/sim/08.mcap")
+    ap.add_argument("--max-scans", type=int, default=None)
+    ap.add_argument("--model", help="translation checkpoint (default: the shipped one)")
+    ap.add_argument("--config", help="cnnslam config YAML")
+    ap.add_argument("--threads", type=int, default=2, help="torch and peer threads")
+    ap.add_argument("--no-peer", action="store_true", help="skip KISS-ICP")
+    ap.add_argument("--memory", action="store_true", help="peak RSS of the mapper alone")
+    ap.add_argument("--sample-every", type=int, default=50, help="--memory: RSS every k scans")
+    args = ap.parse_args()
+    if args.memory:
+        bench_memory(args)
+    else:
+        bench_speed(args)
+
+
+if __name__ == "__main__":
+    main()

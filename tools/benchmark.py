@@ -1,0 +1,692 @@
+# SPDX-License-Identifier: MIT
+"""The benchmark report: the paper's Tables I-III beside ours, peers on the same logs, one run.
+
+    .venv/bin/python tools/benchmark.py            # full: every scan of the test sequences
+    .venv/bin/python tools/benchmark.py --quick    # a few minutes: the first scans of each
+
+Writes benchmarks/REPORT.md, benchmarks/report.json (every figure) and benchmarks/*.png
+(trajectories, top view in the LiDAR frame). The paper's figures are on real KITTI; ours are on
+the simulated suite (data/sim), so they sit side by side, never in one column.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import logging
+import os
+import platform
+import shlex
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from cnnslam.evaluation import ate, kitti_odometry_error, kitti_pooled  # noqa: E402
+from cnnslam.geometry import make_pose  # noqa: E402
+from cnnslam.io.atomic import atomic_write  # noqa: E402
+from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses  # noqa: E402
+
+log = logging.getLogger("benchmark")
+
+ROOT = Path(__file__).resolve().parent.parent
+TEST_SEQUENCES = ("08", "09", "10")
+TABLE1_N = (1, 2, 3, 5, 7)
+QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m
+THREADS = 2
+
+# Paper (Velas et al. 2018), real KITTI. Table I, CPU column: forward ms per frame for N.
+PAPER_TABLE1_CPU_MS = {1: 65, 2: 194, 3: 393, 5: 987, 7: 1873}
+# Table I, CNN-t t_err (%) with ground-truth rotations: only the value we can quote reliably.
+PAPER_TABLE1_T_ERR_PCT = {5: 1.02}
+NOT_TRAINED = "not trained in this budget"
+
+ROWS = {
+    "a": "CNN-t + ground-truth rotation (paper's CNN-t protocol)",
+    "b": "cnnslam map: CNN-t + IMU rotation, GTSAM graph",
+    "c": "CNN-R rotation + CNN-t translation (no IMU)",
+    "d": "KISS-ICP",
+    "e": "small_gicp frame-to-frame GICP",
+}
+
+
+@dataclass
+class Run:
+    """One method on one sequence."""
+
+    poses: np.ndarray
+    seconds: float  # what the scans/s column divides by
+    timing: str  # what the seconds cover
+
+
+# Sequences and ground truth ------------------------------------------------------------------
+
+
+def ground_truth(log: Path, n: int | None) -> np.ndarray:
+    """LiDAR-frame ground truth of a simulated log (one pose per scan, first = identity)."""
+    gt_file = log.parent / f"{log.stem}.gt_kitti.txt"
+    if gt_file.is_file():
+        T = read_kitti_poses(gt_file)
+    else:
+        from cnnslam.factories import ground_truth_at
+        from cnnslam.io.registry import open_log
+
+        reader = open_log(log)
+        stamps = np.array([s.stamp_ns for s in reader], dtype=np.int64)
+        T = ground_truth_at(reader.ground_truth(), stamps)
+    return T if n is None else T[:n]
+
+
+def path_length_m(T: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1).sum())
+
+
+def score(gt: np.ndarray, est: np.ndarray) -> dict:
+    """KITTI (LiDAR frame, no Tr: the simulated ground truth is the LiDAR's) and SE(3) ATE."""
+    if len(gt) != len(est):
+        raise ValueError(f"{len(est)} estimated poses for {len(gt)} ground-truth poses")
+    k = kitti_odometry_error(gt, est)
+    a = ate(gt, est, align="se3")
+    return {
+        "kitti": k,
+        "t_err_pct": _finite(k.t_err_pct),
+        "r_err_deg_100m": _finite(k.r_err_deg_100m),
+        "segments": k.num_segments,
+        "ate_rmse_m": float(a.stats.rmse),
+        "poses": len(gt),
+    }
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+# Methods -------------------------------------------------------------------------------------
+
+
+def encoded(log: Path, model, cache_dir: Path, n: int | None):
+    """Cached encoded frames of a log with the model's encoder settings (encoded once if not)."""
+    from cnnslam.training.datasets import encode_log
+
+    seq = encode_log(log, model.encoder(), cache_dir)
+    return seq.images if n is None else seq.images[:n]
+
+
+def compose(translations, rotations) -> np.ndarray:
+    """T_n = T_{n-1} [R_n | t_n], T_0 = I."""
+    T = [np.eye(4)]
+    for R, t in zip(rotations, translations, strict=True):
+        T.append(T[-1] @ make_pose(R, t))
+    return np.asarray(T)
+
+
+def stream(model, images) -> tuple[list, float]:
+    """The model's estimates for frames 1..K-1 through `push`, and the seconds it took."""
+    model.reset()
+    out, seconds = [], 0.0
+    for img in images:
+        frame = np.asarray(img, dtype=np.float32)
+        t0 = time.perf_counter()
+        pred = model.push(frame)
+        seconds += time.perf_counter() - t0
+        if pred is not None:
+            out.append(pred[0])
+    return out, seconds
+
+
+def run_cnn_t_gt_rotation(log: Path, model, gt: np.ndarray, cache_dir: Path) -> Run:
+    """(a) the paper's CNN-t protocol: T_n = T_{n-1} [R_gt | t_cnn]."""
+    images = encoded(log, model, cache_dir, len(gt))
+    t, seconds = stream(model, images)
+    R_gt = [(np.linalg.inv(gt[i - 1]) @ gt[i])[:3, :3] for i in range(1, len(gt))]
+    return Run(compose(t, R_gt), seconds, "CNN forward on cached encodings")
+
+
+def run_cnn_r_t(log: Path, t_model, r_model, n: int, cache_dir: Path) -> Run:
+    """(c) rotation from CNN-R, translation from CNN-t, no IMU."""
+    t_img = encoded(log, t_model, cache_dir, n)
+    r_img = t_img if r_model.settings == t_model.settings else encoded(log, r_model, cache_dir, n)
+    t, t_s = stream(t_model, t_img)
+    R, r_s = stream(r_model, r_img)
+    return Run(compose(t, R), t_s + r_s, "both CNN forwards on cached encodings")
+
+
+def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None) -> Run:
+    """(b) the `cnnslam map` pipeline, end to end (reading, encoding, graph, map, writing)."""
+    from cnnslam.config import load_config
+    from cnnslam.pipeline import Mapper
+
+    overrides = {
+        "input": {"max_scans": n},
+        "model": {"checkpoint": model, "rotation_checkpoint": rotation_model, "threads": THREADS},
+    }
+    with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
+        mapper = Mapper(load_config(None, overrides), log, out)
+        t0 = time.perf_counter()
+        summary = mapper.run()
+        seconds = time.perf_counter() - t0
+    run = Run(mapper.poses, seconds, "end to end, log reading and map included")
+    run.summary = summary.__dict__  # type: ignore[attr-defined]
+    return run
+
+
+def run_peer(name: str, log: Path, n: int | None) -> Run:
+    import peers
+
+    r = peers.PEERS[name](log, max_scans=n, threads=THREADS)
+    return Run(r.poses, r.seconds, "inside the peer, log reading left out")
+
+
+# Table I -------------------------------------------------------------------------------------
+
+
+def forward_times(repeats: int, rings: int) -> dict[int, dict]:
+    """Naive and streaming forward ms per frame of CNN-t for each N (tools/bench_forward.py)."""
+    import torch
+    from bench_forward import bench_model
+
+    torch.set_num_threads(THREADS)
+    out = {}
+    for n in TABLE1_N:
+        naive, streaming = bench_model(n, rings, repeats)
+        out[n] = {"naive_ms": naive, "streaming_ms": streaming}
+        log.info("Table I: N=%d naive %.1f ms, streaming %.1f ms", n, naive, streaming)
+    return out
+
+
+def checkpoint_budget(path: str | Path) -> dict:
+    """What a checkpoint says about its training: epochs, steps, seconds, data."""
+    from cnnslam.nn.checkpoint import load_checkpoint
+
+    ckpt = load_checkpoint(path)
+    meta, cfg = ckpt.meta, ckpt.meta.get("train_config", {})
+    optim, data = cfg.get("optim", {}), cfg.get("data", {})
+    history = meta.get("history", [])
+    return {
+        "path": str(path),
+        "kind": ckpt.net_config.get("kind"),
+        "n_previous": ckpt.net_config.get("n_previous"),
+        "epoch": meta.get("epoch"),
+        "epochs_planned": optim.get("epochs"),
+        "batch_size": optim.get("batch_size"),
+        "max_steps_per_epoch": optim.get("max_steps_per_epoch"),
+        "train_seconds": round(sum(h.get("seconds", 0.0) for h in history), 1) or None,
+        "device": cfg.get("device"),
+        "threads": cfg.get("threads"),
+        "train_logs": data.get("train"),
+        "best_score": meta.get("best_score"),
+        "encoder": ckpt.encoder,
+    }
+
+
+def budget_line(b: dict) -> str:
+    if b.get("epoch") is None:
+        return f"`{b['path']}`: CNN-{b['kind']} N={b['n_previous']}; no training metadata"
+    steps = b.get("max_steps_per_epoch")
+    parts = [
+        f"CNN-{b['kind']} N={b['n_previous']}",
+        f"epoch {b['epoch']} of {b['epochs_planned']}",
+        f"batch {b['batch_size']}" + (f", <= {steps} steps/epoch" if steps else ""),
+        f"{b['train_seconds']} s of training" if b.get("train_seconds") else "time not recorded",
+        f"on {b.get('device')} x {b.get('threads')} threads",
+        f"train logs {', '.join(Path(x).stem for x in b.get('train_logs') or []) or '?'}",
+    ]
+    return f"`{b['path']}`: " + "; ".join(parts)
+
+
+# The run -------------------------------------------------------------------------------------
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions = {}
+    for mod in ("cnnslam", "torch", "numpy", "gtsam", "kiss_icp", "small_gicp"):
+        try:
+            from importlib.metadata import version
+
+            versions[mod] = version(mod.replace("_", "-"))
+        except Exception:
+            versions[mod] = "?"
+    return {
+        "nproc": os.cpu_count(),
+        "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "cpu_model": cpu,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "versions": versions,
+        "threads": THREADS,
+        "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+    }
+
+
+def run_benchmark(args) -> dict:
+    """Every measurement of the report, in one process, as a JSON-ready dict (plus plots)."""
+    from cnnslam.nn.models import RotationModel, TranslationModel
+
+    t_start = time.perf_counter()
+    n = args.max_scans
+    out_dir = Path(args.out)
+    logs = {s: Path(args.data) / f"{s}.mcap" for s in args.sequences}
+    t_model = TranslationModel.load(args.model, threads=THREADS)
+    r_model = (
+        RotationModel.load(args.rotation_model, threads=THREADS) if args.rotation_model else None
+    )
+    report: dict = {
+        "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+        "command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
+        "mode": "quick" if args.quick else ("full" if n is None else "partial"),
+        "max_scans": n,
+        "machine": machine(),
+        "models": {"translation": checkpoint_budget(args.model)},
+        "sequences": {},
+        "table1": {},
+        "table2": None,
+        "table3": {},
+    }
+    if args.rotation_model:
+        report["models"]["rotation"] = checkpoint_budget(args.rotation_model)
+
+    # Table I: timing for every N; t_err only for N with a trained checkpoint.
+    rings = t_model.net.config.n_rings
+    times = forward_times(args.repeats, rings)
+    checkpoints = dict(args.checkpoints)
+    checkpoints.setdefault(t_model.n_previous, args.model)
+    gts = {s: ground_truth(p, n) for s, p in logs.items()}
+    for s, gt in gts.items():
+        report["sequences"][s] = {
+            "log": str(logs[s]),
+            "scans": len(gt),
+            "length_m": path_length_m(gt),
+        }
+    cnn_t_runs: dict[tuple[str, str], Run] = {}
+
+    def cnn_t_run(ckpt: str, model, s: str) -> Run:
+        """Row (a) of one checkpoint on one sequence, computed once (Tables I and III share it)."""
+        if (ckpt, s) not in cnn_t_runs:
+            cache = Path(args.cache_dir)
+            cnn_t_runs[ckpt, s] = run_cnn_t_gt_rotation(logs[s], model, gts[s], cache)
+        return cnn_t_runs[ckpt, s]
+
+    for N in TABLE1_N:
+        row = {**times[N], "paper_cpu_ms": PAPER_TABLE1_CPU_MS[N]}
+        row["paper_t_err_pct"] = PAPER_TABLE1_T_ERR_PCT.get(N)
+        if N in checkpoints:
+            model = (
+                t_model
+                if checkpoints[N] == args.model
+                else TranslationModel.load(checkpoints[N], threads=THREADS)
+            )
+            if model.n_previous != N:
+                raise SystemExit(
+                    f"--checkpoints {N}={checkpoints[N]}: the network has N={model.n_previous}"
+                )
+            results = [score(gts[s], cnn_t_run(checkpoints[N], model, s).poses) for s in logs]
+            pooled = kitti_pooled([r["kitti"] for r in results])
+            row["t_err_pct"] = _finite(pooled.t_err_pct)
+            row["r_err_deg_100m"] = _finite(pooled.r_err_deg_100m)
+            row["checkpoint"] = str(checkpoints[N])
+            if checkpoints[N] != args.model:
+                report["models"][f"table1_N{N}"] = checkpoint_budget(checkpoints[N])
+        else:
+            row["t_err_pct"] = NOT_TRAINED
+        report["table1"][str(N)] = row
+
+    # Table II: the classifier's window W, only with classifier checkpoints.
+    if args.classifier:
+        report["table2"] = table2(args, logs, gts)
+        report["classifiers"] = list(args.classifier)
+
+    # Table III: every method on every test sequence, then pooled.
+    runs: dict[str, dict[str, Run]] = {k: {} for k in ROWS}
+    for s, log_path in logs.items():
+        gt = gts[s]
+        log.info("Table III: sequence %s (%d scans)", s, len(gt))
+        runs["a"][s] = cnn_t_run(args.model, t_model, s)
+        runs["b"][s] = run_mapper(log_path, args.model, args.rotation_model, n)
+        if r_model is not None:
+            runs["c"][s] = run_cnn_r_t(log_path, t_model, r_model, len(gt), Path(args.cache_dir))
+        if not args.no_peers:
+            runs["d"][s] = run_peer("kiss-icp", log_path, n)
+            runs["e"][s] = run_peer("small-gicp", log_path, n)
+    for key, per_seq in runs.items():
+        if not per_seq:
+            report["table3"][key] = {"method": ROWS[key], "available": False}
+            continue
+        entry = {
+            "method": ROWS[key],
+            "available": True,
+            "timing": next(iter(per_seq.values())).timing,
+            "per_sequence": {},
+        }
+        kitti = []
+        sq_err, n_poses, seconds, scans = 0.0, 0, 0.0, 0
+        for s, run in per_seq.items():
+            sc = score(gts[s], run.poses)
+            kitti.append(sc.pop("kitti"))
+            sc["scans_per_s"] = len(run.poses) / max(run.seconds, 1e-9)
+            sc["seconds"] = run.seconds
+            entry["per_sequence"][s] = sc
+            sq_err += sc["ate_rmse_m"] ** 2 * len(run.poses)
+            n_poses += len(run.poses)
+            seconds += run.seconds
+            scans += len(run.poses)
+            if getattr(run, "summary", None):
+                entry["per_sequence"][s]["stage_s"] = run.summary["stage_s"]
+            plot(out_dir / f"traj_{s}_{key}.png", gts[s], run.poses, f"{s}: ({key}) {ROWS[key]}")
+            (out_dir / "poses").mkdir(parents=True, exist_ok=True)
+            write_kitti_poses(out_dir / "poses" / f"{s}_{key}.txt", run.poses)
+        pooled = kitti_pooled(kitti)
+        entry["pooled"] = {
+            "t_err_pct": _finite(pooled.t_err_pct),
+            "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
+            "segments": pooled.num_segments,
+            "ate_rmse_m": float(np.sqrt(sq_err / max(n_poses, 1))),
+            "scans_per_s": scans / max(seconds, 1e-9),
+        }
+        report["table3"][key] = entry
+    for s in logs:
+        report["sequences"][s]["segments"] = report["table3"]["a"]["per_sequence"][s]["segments"]
+    report["wall_s"] = round(time.perf_counter() - t_start, 1)
+    return report
+
+
+def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> dict:
+    """Classifier rotations (Sec. III-C) for each window W, composed with ground-truth
+    translations, scored with the KITTI rotation error and the mean per-frame angle error."""
+    from cnnslam.geometry import rotation_angle
+    from cnnslam.io.registry import open_log
+    from cnnslam.nn.models import ClassifierRotationModel
+
+    out = {}
+    for W in args.windows:
+        model = ClassifierRotationModel.load(args.classifier, window=W, threads=THREADS)
+        kitti, angle_err, seconds, frames = [], [], 0.0, 0
+        for s, log_path in logs.items():
+            gt = gts[s]
+            model.reset()
+            R = []
+            for k, scan in enumerate(open_log(log_path)):
+                if k >= len(gt):
+                    break
+                t0 = time.perf_counter()
+                pred = model.push(scan.xyz, scan.intensity, scan.ring)
+                seconds += time.perf_counter() - t0
+                frames += 1
+                if pred is not None:
+                    R.append(pred[0])
+            rel = [np.linalg.inv(gt[i - 1]) @ gt[i] for i in range(1, len(gt))]
+            angle_err += [
+                np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)
+            ]
+            est = compose([m[:3, 3] for m in rel], R)
+            kitti.append(kitti_odometry_error(gt, est))
+        pooled = kitti_pooled(kitti)
+        out[str(W)] = {
+            "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
+            "t_err_pct": _finite(pooled.t_err_pct),
+            "mean_frame_angle_err_deg": float(np.mean(angle_err)) if angle_err else None,
+            "ms_per_frame": 1e3 * seconds / max(frames, 1),
+        }
+    return out
+
+
+def plot(path: Path, gt: np.ndarray, est: np.ndarray, title: str) -> None:
+    from cnnslam.evaluation.plots import plot_trajectory
+
+    plot_trajectory(path, gt, est, frame="lidar", title=title)
+
+
+# The report ----------------------------------------------------------------------------------
+
+
+def _f(x, spec: str = ".2f") -> str:
+    if x is None:
+        return "n/a"
+    if isinstance(x, str):
+        return x
+    return format(x, spec) if np.isfinite(x) else "n/a"
+
+
+def markdown(r: dict) -> str:
+    m = r["machine"]
+    seqs = r["sequences"]
+    L = [
+        "# cnnslam benchmark report",
+        "",
+        f"- Date: {r['date']} ({r['mode']} mode"
+        + (
+            f", first {r['max_scans']} scans of each sequence)"
+            if r["max_scans"]
+            else ", every scan)"
+        ),
+        f"- Command: `{r['command']}`",
+        f"- Machine: {m['nproc']} CPUs ({m['usable_cores']} usable), {m['cpu_model']}; "
+        f"torch and peers on {m['threads']} threads; Python {m['python']}; load average at the "
+        f"start {', '.join(f'{x:.1f}' for x in m.get('load_average_at_start') or [])}",
+        "- Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
+        f"- Wall time of the whole benchmark: {r['wall_s']:.0f} s",
+        "",
+        "**The paper's figures are on real KITTI (camera-frame ground truth, real Velodyne scans); "
+        "ours are on the simulated KITTI-like suite in `data/sim` "
+        "(ray-cast HDL-64E, 100 Hz IMU).** "
+        "They are printed side by side, labelled *paper (real KITTI)* and *ours (simulated)*, and "
+        "are not directly comparable.",
+        "",
+        "## Models and their training budget",
+        "",
+    ]
+    for name, b in r["models"].items():
+        L.append(f"- {name}: {budget_line(b)}")
+    L += [
+        "",
+        "## Test sequences",
+        "",
+        "The simulated ground truth is the LiDAR's own pose (first scan = identity), so the KITTI "
+        "metric is computed in the LiDAR frame, with no `Tr` camera conversion. The devkit's "
+        "segments are 100, 200, ..., 800 m long, starting every 10 frames; sequences shorter than "
+        "800 m only have the shorter segments (and none below 100 m), so their t_err/r_err average "
+        "fewer, shorter segments than KITTI's.",
+        "",
+        "| sequence | scans | length m | KITTI segments |",
+        "|---|---|---|---|",
+    ]
+    for s, q in seqs.items():
+        L.append(f"| {s} | {q['scans']} | {q['length_m']:.0f} | {q.get('segments', 'n/a')} |")
+    L += [
+        "",
+        "## Table I: number of previous frames N",
+        "",
+        "Forward time per frame of CNN-t on the CPU (our figures: "
+        f"{m['threads']} threads, 64 x 360 input, random weights; *naive* runs every pair through "
+        "the whole network, *streaming* caches each frame's first layer as the pipeline does). "
+        "t_err: CNN-t with ground-truth rotations on the test sequences, pooled KITTI metric.",
+        "",
+        "| N | paper (real KITTI) CPU ms | ours (simulated) naive ms | ours streaming ms "
+        "| paper (real KITTI) t_err % | ours (simulated) t_err % |",
+        "|---|---|---|---|---|---|",
+    ]
+    for N, row in r["table1"].items():
+        paper_t = _f(row["paper_t_err_pct"]) if row["paper_t_err_pct"] is not None else "—"
+        ours_t = row["t_err_pct"] if isinstance(row["t_err_pct"], str) else _f(row["t_err_pct"])
+        L.append(
+            f"| {N} | {row['paper_cpu_ms']} | {row['naive_ms']:.1f} | {row['streaming_ms']:.1f} "
+            f"| {paper_t} | {ours_t} |"
+        )
+    L += [
+        "",
+        "Paper t_err is quoted only where we can state it reliably (N = 5: 1.02 %); the other "
+        "cells are left empty rather than guessed. Our t_err exists only for the N that have a "
+        "trained checkpoint (`--checkpoints N=PATH`).",
+        "",
+        "## Table II: window W of the rotation classifier",
+        "",
+    ]
+    if r["table2"]:
+        L += [
+            "Classifier rotations composed with ground-truth translations (ours, simulated); "
+            "axes without a classifier checkpoint contribute no rotation (angle 0). Classifiers: "
+            + ", ".join(f"`{c}`" for c in r.get("classifiers", [])),
+            "",
+            "| W | r_err deg/100m | t_err % | mean frame angle err deg | ms/frame |",
+            "|---|---|---|---|---|",
+        ]
+        for W, row in r["table2"].items():
+            L.append(
+                f"| {W} | {_f(row['r_err_deg_100m'], '.3f')} | {_f(row['t_err_pct'])} "
+                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} | {row['ms_per_frame']:.1f} |"
+            )
+    else:
+        L.append(
+            "The rotation classifier (Sec. III-C) was not trained in this budget: no Table II."
+        )
+    L += [
+        "",
+        "## Table III: odometry on the test sequences (ours, simulated)",
+        "",
+        "All rows measured in this run on the same scans. t_err % and r_err deg/100m: official "
+        "KITTI metric (LiDAR frame); ATE: RMSE after SE(3) alignment; pooled t_err/r_err: the mean "
+        "over all segments of all sequences (devkit), pooled ATE: RMSE over all poses. scans/s: "
+        "see the timing note under the table. The paper's Table III figures (real KITTI) are not "
+        "reproduced here: see the paper.",
+        "",
+    ]
+    notes = []
+    for c in [*seqs, "pooled"]:
+        title = "pooled over " + ", ".join(seqs) if c == "pooled" else f"sequence {c}"
+        L += [
+            f"### {title}",
+            "",
+            "| method | t_err % | r_err deg/100m | ATE RMSE m (SE(3)) | scans/s |",
+            "|---|---|---|---|---|",
+        ]
+        for key, e in r["table3"].items():
+            if not e["available"]:
+                why = "no rotation model given" if key == "c" else "peers skipped"
+                L.append(f"| ({key}) {e['method']} | not run ({why}) | | | |")
+                continue
+            q = e["pooled"] if c == "pooled" else e["per_sequence"][c]
+            L.append(
+                f"| ({key}) {e['method']} | {_f(q['t_err_pct'])} | "
+                f"{_f(q['r_err_deg_100m'], '.3f')} | {_f(q['ate_rmse_m'], '.3f')} | "
+                f"{_f(q['scans_per_s'], '.1f')} |"
+            )
+        L.append("")
+    for key, e in r["table3"].items():
+        if e["available"]:
+            notes.append(f"({key}) scans/s: {e['timing']}")
+    L += ["", *[f"- {x}" for x in notes], ""]
+    stage = {s: q.get("stage_s") for s, q in r["table3"]["b"]["per_sequence"].items()}
+    if any(stage.values()):
+        L += ["Stage seconds of (b), per sequence (`summary.json` stage_s):", ""]
+        for s, st in stage.items():
+            L.append(f"- {s}: " + ", ".join(f"{k} {v:.2f}" for k, v in (st or {}).items()))
+        L.append("")
+    L += ["## Trajectories", ""]
+    for s in seqs:
+        L.append(
+            " ".join(
+                f"![{s} {k}](traj_{s}_{k}.png)" for k, e in r["table3"].items() if e["available"]
+            )
+        )
+    L += [
+        "",
+        "Every figure is also in `report.json`; the estimated trajectories (KITTI format, LiDAR "
+        "frame) are in `poses/SEQ_ROW.txt`.",
+    ]
+    return "\n".join(L) + "\n"
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def write_report(report: dict, out_dir: Path) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out_dir / "report.json") as f:
+        json.dump(report, f, indent=2, default=_json_default)
+    with atomic_write(out_dir / "REPORT.md") as f:
+        f.write(markdown(report))
+
+
+def _checkpoint_arg(text: str) -> tuple[int, str]:
+    n, _, path = text.partition("=")
+    if not n.isdigit() or not path:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected N=PATH, e.g. 5=runs/n5/best.pt")
+    return int(n), path
+
+
+def main() -> None:
+    from cnnslam.factories import SHIPPED_ROTATION, SHIPPED_TRANSLATION
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"first {QUICK_SCANS} scans of each sequence, fewer timing repeats",
+    )
+    ap.add_argument(
+        "--max-scans", type=int, default=None, help="scans per sequence (overrides --quick's)"
+    )
+    ap.add_argument("--sequences", nargs="+", default=list(TEST_SEQUENCES))
+    ap.add_argument(
+        "--data", default=str(ROOT / "data" / "sim"), help="folder of NN.mcap + NN.gt_kitti.txt"
+    )
+    ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"), help="encoded-frame cache")
+    ap.add_argument("--model", default=None, help="CNN-t checkpoint (default: the shipped one)")
+    ap.add_argument(
+        "--rotation-model", default=None, help="CNN-R checkpoint (default: shipped, if any)"
+    )
+    ap.add_argument(
+        "--checkpoints",
+        type=_checkpoint_arg,
+        nargs="*",
+        default=[],
+        metavar="N=PATH",
+        help="CNN-t checkpoints for Table I",
+    )
+    ap.add_argument(
+        "--classifier",
+        nargs="*",
+        default=[],
+        help="classifier checkpoints (one per axis) for Table II",
+    )
+    ap.add_argument("--windows", type=int, nargs="+", default=[1, 3, 5], help="Table II windows W")
+    ap.add_argument("--repeats", type=int, default=None, help="timed runs per Table I figure")
+    ap.add_argument("--no-peers", action="store_true", help="skip KISS-ICP and small_gicp")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks"))
+    args = ap.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+    if args.max_scans is None and args.quick:
+        args.max_scans = QUICK_SCANS
+    if args.repeats is None:
+        args.repeats = 3 if args.quick else 10
+    args.model = args.model or str(SHIPPED_TRANSLATION)
+    if not Path(args.model).is_file():
+        raise SystemExit(f"{args.model}: no translation model; pass --model CKPT")
+    if args.rotation_model is None and SHIPPED_ROTATION.is_file():
+        args.rotation_model = str(SHIPPED_ROTATION)
+    report = run_benchmark(args)
+    write_report(report, Path(args.out))
+    print(markdown(report))
+    print(f"wrote {Path(args.out) / 'REPORT.md'} and report.json in {report['wall_s']:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
