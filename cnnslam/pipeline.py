@@ -109,8 +109,9 @@ class Mapper:
             self._optimize()
             self._build_map()
             self._evaluate()
-            self.summary.wall_s = time.perf_counter() - t0
             self._write_results()
+            self.summary.wall_s = time.perf_counter() - t0
+            self._write_summary()
         return self.summary
 
     # Steps -------------------------------------------------------------------------------------
@@ -296,9 +297,12 @@ class Mapper:
                 xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
                 gt = getattr(self, "gt_poses", None)
                 factories.top_view(out / "map_topview.png", self.poses, xyz, gt)
+
+    def _write_summary(self) -> None:
+        """summary.json last: its presence says the run finished (all the rest is in place)."""
         self.summary.stage_s = {k: round(v, 3) for k, v in self.timer.seconds.items()}
         self.summary.scans_per_s = self.summary.scans / max(self.summary.wall_s, 1e-9)
-        with atomic_write(out / "summary.json") as f:
+        with atomic_write(self.out_dir / "summary.json") as f:
             json.dump(self.summary.__dict__, f, indent=2, default=float)
 
     # Helpers -----------------------------------------------------------------------------------
