@@ -13,8 +13,9 @@ from cnnslam.geometry import inv_pose, make_pose, rpy_to_matrix
 from cnnslam.types import GroundTruth, ImuSamples, Scan
 
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
-SHIPPED_TRANSLATION = WEIGHTS_DIR / "translation.pt"
-SHIPPED_ROTATION = WEIGHTS_DIR / "rotation.pt"
+# One CNN-Rt (paper Sec. III-B) serves both: its translation always, its rotation without IMU.
+SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_rt.pt"
+SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_rt.pt"
 
 
 def _checkpoint(path: str | None, shipped: Path, what: str) -> Path:

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import json
 import logging
 import queue
@@ -102,6 +103,7 @@ class Mapper:
     def run(self) -> MapSummary:
         """Odometry, optimisation, map and results, in that order."""
         t0 = time.perf_counter()
+        _pin_malloc_thresholds()
         with _deferred_interrupt(self):
             self._open_log()
             self._load_models()
@@ -339,6 +341,19 @@ class Mapper:
                 return
         log.warning(message)
         self.summary.warnings.append({"message": message, "count": 1})
+
+
+def _pin_malloc_thresholds() -> None:
+    """Keep glibc from growing its mmap threshold after the first freed multi-MB scan buffer:
+    it would then serve every scan from the heap, which fragments and never shrinks (RSS grew
+    ~1.5 MB a scan on a 4541-scan log; with the threshold pinned it stays flat)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:  # not glibc: nothing to do
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    libc.mallopt(M_MMAP_THRESHOLD, 128 * 1024)
+    libc.mallopt(M_TRIM_THRESHOLD, 128 * 1024)
 
 
 def _prefetch(iterable, depth: int = 4):
