@@ -125,7 +125,31 @@ def _scan(path: Path, stamp_ns: int) -> Scan:
     return Scan(stamp_ns, xyz, intensity, ring=kitti_rings_from_order(xyz), frame_id="velodyne")
 
 
-class KittiOdometryReader:
+class _KittiScans:
+    """The .bin scans present in a KITTI folder; subclasses set frame_indices, _bins, stamps_ns."""
+
+    frame_indices: list[int]
+    _bins: list[Path]
+    stamps_ns: np.ndarray
+
+    @property
+    def num_scans(self) -> int:
+        return len(self._bins)
+
+    @property
+    def scan_paths(self) -> list[Path]:
+        """The .bin files present, in frame order."""
+        return list(self._bins)
+
+    def __len__(self) -> int:
+        return len(self._bins)
+
+    def __iter__(self) -> Iterator[Scan]:
+        for k, p in zip(self.frame_indices, self._bins, strict=True):
+            yield _scan(p, int(self.stamps_ns[k]))
+
+
+class KittiOdometryReader(_KittiScans):
     """A KITTI odometry sequence folder (velodyne/*.bin, times.txt, calib.txt)."""
 
     def __init__(self, seq_dir: str | Path, poses_path: str | Path | None = None):
@@ -143,22 +167,6 @@ class KittiOdometryReader:
         self.poses_path = (
             Path(poses_path) if poses_path else (default if default.is_file() else None)
         )
-
-    @property
-    def num_scans(self) -> int:
-        return len(self._bins)
-
-    @property
-    def scan_paths(self) -> list[Path]:
-        """The .bin files present, in frame order."""
-        return list(self._bins)
-
-    def __len__(self) -> int:
-        return len(self._bins)
-
-    def __iter__(self) -> Iterator[Scan]:
-        for k, p in zip(self.frame_indices, self._bins, strict=True):
-            yield _scan(p, int(self.stamps_ns[k]))
 
     def imu(self) -> ImuSamples | None:
         """KITTI odometry has no IMU."""
@@ -220,7 +228,7 @@ def oxts_to_poses(oxts: np.ndarray) -> np.ndarray:
     return inv_pose(T[0]) @ T
 
 
-class KittiRawReader:
+class KittiRawReader(_KittiScans):
     """A KITTI raw drive folder (velodyne_points/, oxts/); calib in the parent date folder."""
 
     def __init__(self, drive_dir: str | Path):
@@ -243,22 +251,6 @@ class KittiRawReader:
         # T_velo_imu maps IMU coordinates into the Velodyne frame.
         self.T_lidar_imu = read_rigid_calib(calib) if calib else None
         self._oxts: tuple[np.ndarray, np.ndarray] | None = None
-
-    @property
-    def num_scans(self) -> int:
-        return len(self._bins)
-
-    @property
-    def scan_paths(self) -> list[Path]:
-        """The .bin files present, in frame order."""
-        return list(self._bins)
-
-    def __len__(self) -> int:
-        return len(self._bins)
-
-    def __iter__(self) -> Iterator[Scan]:
-        for k, p in zip(self.frame_indices, self._bins, strict=True):
-            yield _scan(p, int(self.stamps_ns[k]))
 
     def _read_oxts(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(stamps_ns (M,), OXTS rows (M, 30)) or None when the drive has no oxts/."""
