@@ -427,5 +427,6 @@ def run_demo(out_dir: str | Path, seconds: float = 12.0, progress=None) -> MapSu
             imu_grade="oxts-rt3003",
             seconds=seconds,
             seed=7,
+            progress=progress,
         )
     return Mapper(Config(), log_path, out_dir, progress=progress).run()
