@@ -307,3 +307,24 @@ def test_unindexed_log_is_streamed_without_warning(tmp_path, caplog):
         r = McapReader(path)
         assert_same_scans(list(r), scans)
     assert not r.truncated and "truncated" not in caplog.text
+
+
+def test_several_ground_truth_topics_are_ignored_with_a_warning(tmp_path, caplog):
+    path = tmp_path / "gt2.mcap"
+    scans = make_scans(3)
+    stamps = np.array([s.stamp_ns for s in scans])
+    T = np.tile(np.eye(4), (3, 1, 1))
+    T[:, 0, 3] = [0.0, 1.0, 2.0]
+    with McapWriter(path) as w:
+        for s in scans:
+            w.write_scan(s)
+        w.write_pose(stamps, T, topic="/ground_truth")
+        odom = T.copy()
+        odom[:, 1, 3] = 5.0
+        w.write_pose(stamps, odom, topic="/odom", as_odometry=True)
+    with caplog.at_level("WARNING"):
+        reader = McapReader(path)
+    assert reader.ground_truth() is None and len(list(reader)) == 3
+    assert "several" in caplog.text and "--gt-topic" in caplog.text
+    gt = McapReader(path, gt_topic="/ground_truth").ground_truth()
+    assert np.allclose(gt.T[:, 0, 3], [0.0, 1.0, 2.0])

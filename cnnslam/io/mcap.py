@@ -490,6 +490,15 @@ class McapReader:
             return found[0]
         if not found and not required:
             return None
+        if kind == "gt":
+            # Ground truth is optional: a wheel /odom beside it must not stop the mapping.
+            log.warning(
+                "%s: several %s topics (%s): no ground truth used; choose one with --gt-topic",
+                self.path,
+                " or ".join(types),
+                ", ".join(found),
+            )
+            return None
         what = "no" if not found else "several"
         raise McapError(
             f"{self.path}: {what} {' or '.join(types)} topics; topics: {listing}; "
