@@ -101,29 +101,36 @@ class Config(_Section):
     output: OutputConfig = OutputConfig()
 
 
-def load_config(path: str | Path | None = None, overrides: dict | None = None) -> Config:
-    """Defaults, updated by a YAML file and then by a nested dict of overrides."""
-    data: dict = {}
-    if path is not None:
-        path = Path(path)
-        if not path.is_file():
-            raise ConfigError(f"{path}: config file not found")
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as e:
-            raise ConfigError(f"{path}: not valid YAML ({e})") from None
-        if not isinstance(data, dict):
-            raise ConfigError(
-                f"{path}: expected a mapping of sections, found {type(data).__name__}"
-            )
-    for section, values in (overrides or {}).items():
-        data.setdefault(section, {}).update(values)
+def read_yaml_mapping(path: str | Path, what: str = "config file") -> dict:
+    """The mapping a YAML file holds; ConfigError naming the file when it is missing or not one."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: {what} not found")
     try:
-        return Config.model_validate(data)
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML ({e})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of sections, found {type(data).__name__}")
+    return data
+
+
+def validate(model: type[BaseModel], data: dict, where: str):
+    """data as the pydantic model, or its first problem as a one-line ConfigError."""
+    try:
+        return model.model_validate(data)
     except ValidationError as e:
         err = e.errors()[0]
-        where = ".".join(str(x) for x in err["loc"])
-        raise ConfigError(f"{path or 'config'}: {where}: {err['msg']}") from None
+        field = ".".join(str(x) for x in err["loc"])
+        raise ConfigError(f"{where}: {field}: {err['msg']}") from None
+
+
+def load_config(path: str | Path | None = None, overrides: dict | None = None) -> Config:
+    """Defaults, updated by a YAML file and then by a nested dict of overrides."""
+    data: dict = read_yaml_mapping(path) if path is not None else {}
+    for section, values in (overrides or {}).items():
+        data.setdefault(section, {}).update(values)
+    return validate(Config, data, str(path or "config"))
 
 
 def dump_config(config: Config) -> str:

@@ -20,10 +20,11 @@ from typing import Literal
 import numpy as np
 import torch
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict
 from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, DistributedSampler, Subset
 
+from cnnslam.config import read_yaml_mapping, validate
 from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import Encoder
@@ -120,18 +121,8 @@ def load_train_config(config: dict | str | Path | TrainConfig) -> TrainConfig:
     where = "train config"
     if isinstance(config, (str, Path)):
         where = str(config)
-        p = Path(config)
-        if not p.is_file():
-            raise ConfigError(f"{p}: training config not found")
-        try:
-            config = yaml.safe_load(p.read_text()) or {}
-        except yaml.YAMLError as e:
-            raise ConfigError(f"{p}: not valid YAML ({e})") from None
-    try:
-        return TrainConfig.model_validate(config)
-    except ValidationError as e:
-        err = e.errors()[0]
-        raise ConfigError(f"{where}: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+        config = read_yaml_mapping(config, "training config")
+    return validate(TrainConfig, config, where)
 
 
 def _seed(seed: int) -> None:
