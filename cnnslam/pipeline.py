@@ -142,8 +142,11 @@ class Mapper:
         if self.imu_rotations is None:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
 
-    def _scans(self):
-        """Scans of the log after the configured skip, up to max_scans, with rings filled."""
+    def _scans(self, warn: bool = True):
+        """Scans of the log after the configured skip, up to max_scans, with rings filled.
+
+        warn: count the skipped scans (the first pass does; the map pass reads the same ones).
+        """
         cfg = self.config.input
         n_used = 0
         it = iter(self.reader)
@@ -153,9 +156,8 @@ class Mapper:
             if cfg.max_scans is not None and n_used >= cfg.max_scans:
                 break
             if len(scan) < cfg.min_points_per_scan:
-                self._warn(
-                    f"scan at {scan.stamp_ns} ns has {len(scan)} points: skipped", count=True
-                )
+                if warn:
+                    self._warn(f"scans with fewer than {cfg.min_points_per_scan} points skipped")
                 continue
             n_used += 1
             yield self.ring_filler(scan)
@@ -209,7 +211,7 @@ class Mapper:
             if result is not None:
                 self.rotation_source["imu"] += 1
                 return result
-            self._warn("IMU gap: rotation of the step from the rotation network", count=True)
+            self._warn("IMU gap: rotation of the step from the rotation network")
         if self.rotation_model is None:
             self.rotation_model = factories.rotation_model(self.config.model)
         self.rotation_source["network"] += 1
@@ -259,7 +261,8 @@ class Mapper:
         cfg = self.config.mapping
         self.voxel_map = factories.voxel_map(cfg)
         stamp_index = {s: k for k, s in enumerate(self.stamps_ns)}
-        for scan in self._timed_iter(self._scans(), "read"):
+        period_s = self.scan_period_s()
+        for scan in self._timed_iter(self._scans(warn=False), "read"):
             k = stamp_index.get(scan.stamp_ns)
             if k is None or k % cfg.scan_stride:
                 continue
@@ -268,7 +271,7 @@ class Mapper:
                 if cfg.deskew and scan.point_time is not None and len(self.poses) > 1:
                     j = max(k, 1)
                     motion = inv_pose(self.poses[j - 1]) @ self.poses[j]
-                    xyz = factories.deskew(xyz, scan.point_time, motion, self.scan_period_s())
+                    xyz = factories.deskew(xyz, scan.point_time, motion, period_s)
                 self.voxel_map.add_scan(xyz, scan.intensity, self.poses[k])
             if k + 1 >= len(self.stamps_ns):
                 break
@@ -329,7 +332,7 @@ class Mapper:
             return 0.1
         return float(np.median(np.diff(self.stamps_ns))) * 1e-9
 
-    def _warn(self, message: str, count: bool = False) -> None:
+    def _warn(self, message: str) -> None:
         """Warnings go to the log once and into the summary with a count."""
         for w in self.summary.warnings:
             if w["message"] == message:

@@ -180,6 +180,21 @@ def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
     assert not list(tmp_path.glob(".*tmp*"))  # no temporary files left behind
 
 
+def test_sparse_scans_are_skipped_and_counted_once(drive, tmp_path, monkeypatch):
+    log, gt = drive
+    sparse = tmp_path / "sparse.mcap"
+    reader = McapReader(log)
+    with McapWriter(sparse) as w:
+        w.write_imu(*(getattr(reader.imu(), a) for a in ("stamp_ns", "gyro", "accel")))
+        for k, scan in enumerate(reader):
+            w.write_scan(scan.select(np.arange(len(scan)) < 500) if k in (10, 20) else scan)
+    keep = np.array([k not in (10, 20) for k in range(N_SCANS)])
+    summary = _run(monkeypatch, sparse, gt[keep], tmp_path / "out")
+    assert summary.scans == N_SCANS - 2
+    [w] = [w for w in summary.warnings if "fewer than" in w["message"]]
+    assert w["count"] == 2  # both passes read them, only the first counts
+
+
 def test_gyro_bias_is_removed_from_a_static_start(tmp_path):
     """Rotations from a MEMS IMU with bias: the static-start estimate keeps yaw from drifting."""
     from cnnslam.config import ImuConfig
