@@ -110,13 +110,37 @@ def simulate(
 def dataset(
     config: Annotated[Path, typer.Argument(help="Dataset YAML (see configs/dataset/).")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Folder of NN.mcap logs.")],
+    encoded: Annotated[
+        float | None,
+        typer.Option(
+            help="Write training matrices at this resolution R (deg, e.g. 1.0) instead of logs."
+        ),
+    ] = None,
+    rings: Annotated[int, typer.Option(help="Rows of the --encoded matrices.")] = 64,
+    shard: Annotated[
+        str, typer.Option(help="I/N: build every N-th sequence from the I-th (parallel runs).")
+    ] = "0/1",
 ) -> None:
     """Write a KITTI-like suite of simulated sequences (resumable)."""
+    from cnnslam.errors import ConfigError
+    from cnnslam.lidar.encoding import Encoder
     from cnnslam.simulation.dataset import build_dataset
 
+    try:
+        i, n = (int(v) for v in shard.split("/"))
+        if not 0 <= i < n:
+            raise ValueError
+    except ValueError:
+        raise ConfigError(f"--shard must be I/N with 0 <= I < N, got {shard!r}") from None
+    enc = None
+    if encoded is not None:
+        try:
+            enc = Encoder(rings, encoded)
+        except ValueError as e:
+            raise ConfigError(f"--encoded/--rings: {e}") from None
     bar = _progress("dataset", unit="seq")
     try:
-        build_dataset(config, output, progress=bar)
+        build_dataset(config, output, progress=bar, encoder=enc, shard=(i, n))
     finally:
         bar.close()
     typer.echo(f"dataset written to {output}")

@@ -161,6 +161,18 @@ def voxel_map(cfg: MappingConfig):
     )
 
 
+def scan_store(folder, cfg: MappingConfig):
+    from cnnslam.mapping import ScanStore
+
+    return ScanStore(folder, cfg.max_range_m)
+
+
+def thin_scan(xyz: np.ndarray, intensity: np.ndarray | None, cfg: MappingConfig):
+    from cnnslam.mapping import thin_scan as run
+
+    return run(xyz, intensity, cfg.voxel_size_m, cfg.min_range_m, cfg.max_range_m)
+
+
 def deskew(xyz: np.ndarray, point_time: np.ndarray, motion: np.ndarray, period_s: float):
     from cnnslam.mapping import deskew as run
 

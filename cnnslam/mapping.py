@@ -4,6 +4,9 @@
 from __future__ import annotations
 
 import logging
+import os
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -73,6 +76,82 @@ def voxel_keys(xyz: np.ndarray, voxel_size_m: float) -> np.ndarray:
     return np.where(ok, keys, -1)
 
 
+def first_per_voxel(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted distinct valid voxel keys and the index of the first point in each."""
+    # Neighbours along a ring often share a voxel: drop those runs before the sort.
+    run = np.ones(len(keys), bool)
+    run[1:] = keys[1:] != keys[:-1]
+    idx = np.flatnonzero(run)
+    keys, first = np.unique(keys[idx], return_index=True)
+    valid = keys >= 0
+    return keys[valid], idx[first[valid]]
+
+
+def thin_scan(
+    xyz: np.ndarray,
+    intensity: np.ndarray | None,
+    voxel_size_m: float,
+    min_range_m: float,
+    max_range_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A sweep range-gated and cut to its first point per voxel, in the sensor frame.
+
+    The map keeps one point per world voxel anyway; thinning each sweep in its own frame first
+    makes it some 3x smaller to keep between the odometry and the map passes.
+    """
+    xyz = np.asarray(xyz, dtype=np.float32)
+    r2 = np.einsum("ij,ij->i", xyz, xyz)
+    keep = np.flatnonzero((r2 >= min_range_m**2) & (r2 <= max_range_m**2))
+    _, first = first_per_voxel(voxel_keys(xyz[keep], voxel_size_m))
+    keep = keep[np.sort(first)]  # back in sensor order: the map's run test works on it
+    inten = np.zeros(len(keep), np.float32) if intensity is None else intensity[keep]
+    return xyz[keep], np.asarray(inten, np.float32)
+
+
+class ScanStore:
+    """Thinned sweeps of the odometry pass, kept in a temporary file for the map pass.
+
+    Coordinates are stored as int16 multiples of a step (5 mm up to 160 m range), intensity as
+    float16: 8 bytes a point, so a 4541-scan log needs ~1.3 GB of disk and no memory. The file
+    has no name: the OS frees it when the store is closed or the process ends.
+    """
+
+    def __init__(self, folder: str | Path, max_range_m: float = 80.0) -> None:
+        self.step_m = max(0.005, float(max_range_m) / 32000.0)
+        fd, name = tempfile.mkstemp(prefix=".cnnslam-scans-", suffix=".tmp", dir=folder)
+        self._file = os.fdopen(fd, "w+b")
+        Path(name).unlink()  # reachable through the open file only: gone when it closes
+        self._index: list[tuple[int, int, int]] = []  # (scan index, byte offset, points)
+        self._offset = 0
+
+    def append(self, k: int, xyz: np.ndarray, intensity: np.ndarray) -> None:
+        q = np.round(np.asarray(xyz, np.float64) / self.step_m)
+        q = np.clip(q, -32767, 32767).astype("<i2")
+        rec = np.empty(len(q), dtype=[("q", "<i2", 3), ("i", "<f2")])
+        rec["q"], rec["i"] = q, np.asarray(intensity, np.float32)
+        self._file.write(rec.tobytes())
+        self._index.append((k, self._offset, len(q)))
+        self._offset += rec.nbytes
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __iter__(self):
+        """(scan index, xyz (N, 3) float32, intensity (N,) float32) in the order appended."""
+        self._file.flush()
+        dt = np.dtype([("q", "<i2", 3), ("i", "<f2")])
+        for k, off, n in self._index:
+            rec = np.frombuffer(os.pread(self._file.fileno(), n * dt.itemsize, off), dtype=dt)
+            yield (
+                k,
+                rec["q"].astype(np.float32) * np.float32(self.step_m),
+                rec["i"].astype(np.float32),
+            )
+
+    def close(self) -> None:
+        self._file.close()
+
+
 class VoxelMap:
     """The first point seen in each voxel, in world coordinates, with a hard bound on its size.
 
@@ -115,14 +194,7 @@ class VoxelMap:
             if intensity is None
             else np.asarray(intensity, np.float32)[keep]
         )
-        keys = voxel_keys(xyz, self.voxel_size_m)
-        # Neighbours along a ring often share a voxel: drop those runs before the sort.
-        run = np.ones(len(keys), bool)
-        run[1:] = keys[1:] != keys[:-1]
-        keys, xyz, inten = keys[run], xyz[run], inten[run]
-        keys, first = np.unique(keys, return_index=True)
-        valid = keys >= 0
-        keys, first = keys[valid], first[valid]
+        keys, first = first_per_voxel(voxel_keys(xyz, self.voxel_size_m))
         self._pending.append((keys, xyz[first].astype(np.float32), inten[first]))
         self._pending_points += len(keys)
         if self._pending_points >= max(MIN_FLUSH_POINTS, len(self._keys) // 4):

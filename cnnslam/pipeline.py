@@ -20,7 +20,7 @@ import numpy as np
 from cnnslam import factories
 from cnnslam.config import Config, dump_config
 from cnnslam.errors import InputError
-from cnnslam.geometry import inv_pose, make_pose
+from cnnslam.geometry import make_pose
 from cnnslam.io.atomic import atomic_write
 from cnnslam.io.registry import open_log
 from cnnslam.io.trajectory import write_kitti_poses, write_tum
@@ -163,9 +163,14 @@ class Mapper:
             yield self.ring_filler(scan)
 
     def _estimate_odometry(self) -> None:
-        """One pass over the log: a translation factor and a rotation factor per step."""
+        """The one pass over the log: a translation and a rotation factor per step, and each
+        sweep deskewed with its step's motion, thinned and kept for the map (_keep_for_map)."""
         T_prev = np.eye(4)
         self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
+        self._store = None
+        if self.config.output.write_map:
+            self._store = factories.scan_store(self.out_dir, self.config.mapping)
+            self._first_scan = None
         try:
             for scan in self._timed_iter(self._scans(), "read"):
                 if self._stop_requested:
@@ -192,6 +197,9 @@ class Mapper:
                         self._add_imu_factor(i, scan.stamp_ns)
                     if self.config.graph.mode == "incremental":
                         self.graph.update()
+                if self._store is not None:
+                    step = None if i == 0 else make_pose(rotation[0], pred[0])
+                    self._keep_for_map(i, scan, step)
                 self.stamps_ns.append(scan.stamp_ns)
                 if self.progress is not None:
                     self.progress(i + 1, self._expected_scans())
@@ -202,6 +210,26 @@ class Mapper:
             raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
         self.summary.scans = len(self.stamps_ns)
         self.summary.rotation_source = dict(self.rotation_source)
+
+    def _keep_for_map(self, i: int, scan, step: np.ndarray | None) -> None:
+        """Deskew sweep i with the motion of its step (the first sweep with the second step's,
+        so it waits for it), thin it and store it. The odometry's motion, not the optimised
+        one: the two differ by millimetres over a sweep, and one read of the log is saved."""
+        cfg = self.config.mapping
+        if step is None:
+            self._first_scan = scan
+            return
+        todo = [(0, self._first_scan), (i, scan)] if i == 1 else [(i, scan)]
+        period_s = max((scan.stamp_ns - self.stamps_ns[i - 1]) * 1e-9, 1e-3)
+        with self.timer("thin"):
+            for k, sc in todo:
+                if k % cfg.scan_stride:
+                    continue
+                xyz = sc.xyz
+                if cfg.deskew and sc.point_time is not None:
+                    xyz = factories.deskew(xyz, sc.point_time, step, period_s)
+                self._store.append(k, *factories.thin_scan(xyz, sc.intensity, cfg))
+        self._first_scan = None
 
     def _rotation(self, i: int, stamp_ns: int):
         """Relative rotation of step i-1 -> i: IMU when it covers the step, else the network."""
@@ -255,26 +283,17 @@ class Mapper:
         self.summary.distance_m = float(steps.sum())
 
     def _build_map(self) -> None:
-        """Second pass over the log: every scan moved by its optimised pose into the voxel map."""
-        if not self.config.output.write_map:
+        """The kept sweeps moved by their optimised poses into the voxel map."""
+        if self._store is None:
             return
-        cfg = self.config.mapping
-        self.voxel_map = factories.voxel_map(cfg)
-        stamp_index = {s: k for k, s in enumerate(self.stamps_ns)}
-        period_s = self.scan_period_s()
-        for scan in self._timed_iter(self._scans(warn=False), "read"):
-            k = stamp_index.get(scan.stamp_ns)
-            if k is None or k % cfg.scan_stride:
-                continue
+        self.voxel_map = factories.voxel_map(self.config.mapping)
+        try:
             with self.timer("map"):
-                xyz = scan.xyz
-                if cfg.deskew and scan.point_time is not None and len(self.poses) > 1:
-                    j = max(k, 1)
-                    motion = inv_pose(self.poses[j - 1]) @ self.poses[j]
-                    xyz = factories.deskew(xyz, scan.point_time, motion, period_s)
-                self.voxel_map.add_scan(xyz, scan.intensity, self.poses[k])
-            if k + 1 >= len(self.stamps_ns):
-                break
+                for k, xyz, intensity in self._store:
+                    if k < len(self.poses):
+                        self.voxel_map.add_scan(xyz, intensity, self.poses[k])
+        finally:
+            self._store.close()
         self.summary.map_points = len(self.voxel_map)
 
     def _evaluate(self) -> None:

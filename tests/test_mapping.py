@@ -6,7 +6,7 @@ import logging
 import numpy as np
 
 from cnnslam.geometry import interpolate_pose, inv_pose, make_pose, rot_z, transform_points
-from cnnslam.mapping import VoxelMap, deskew
+from cnnslam.mapping import ScanStore, VoxelMap, deskew, thin_scan
 
 
 def test_deskew_recovers_static_scan():
@@ -45,3 +45,30 @@ def test_voxel_map_respects_max_points(caplog):
             m.add_scan(rng.uniform(-20, 20, (3000, 3)), None, np.eye(4))
         assert len(m) == 1000
     assert sum("full" in r.message for r in caplog.records) == 1
+
+
+def test_thin_scan_keeps_the_first_point_per_voxel_in_sensor_order():
+    pts = np.array(
+        [[10.2, 0.3, 0.1], [0.5, 0, 0], [10.7, 0.6, 0.9], [-5.5, 2.2, 0.1], [10.1, 0.1, 0.2],
+         [-5.2, 2.4, 0.3], [85.0, 0, 0]], np.float32,
+    )  # fmt: skip
+    inten = np.arange(7, dtype=np.float32)
+    xyz, i = thin_scan(pts, inten, 1.0, 2.0, 80.0)
+    np.testing.assert_array_equal(i, [0, 3])  # too near, too far, and two repeats dropped
+    np.testing.assert_array_equal(xyz, pts[[0, 3]])
+    assert thin_scan(pts, None, 1.0, 2.0, 80.0)[1].tolist() == [0.0, 0.0]
+
+
+def test_scan_store_round_trip_within_quantisation(tmp_path):
+    rng = np.random.default_rng(3)
+    store = ScanStore(tmp_path, max_range_m=80.0)
+    scans = [rng.uniform(-80, 80, (n, 3)).astype(np.float32) for n in (5, 0, 1000)]
+    for k, xyz in enumerate(scans):
+        store.append(10 + k, xyz, rng.uniform(0, 1, len(xyz)))
+    assert list(tmp_path.iterdir()) == []  # the temporary file has no name
+    got = list(store)
+    assert [g[0] for g in got] == [10, 11, 12] and len(store) == 3
+    for (k, xyz, inten), ref in zip(got, scans, strict=True):
+        assert xyz.shape == ref.shape and xyz.dtype == np.float32 and inten.shape == (len(ref),)
+        assert np.abs(xyz - ref).max(initial=0) <= 0.0025 + 1e-6  # half a 5 mm step
+    store.close()

@@ -88,3 +88,17 @@ def test_rotation_model_returns_a_rotation_from_rt_net():
 def test_gaussian_nll_value():
     m, lv, y = torch.zeros(1, 1), torch.log(torch.tensor([[4.0]])), torch.tensor([[2.0]])
     assert float(gaussian_nll(m, lv, y)) == pytest.approx(0.5 * (np.log(4.0) + 1.0))
+
+
+def test_batch_forward_equals_shared_frame_features():
+    """forward() (one 6-channel conv per pair) and the streaming path give the same outputs."""
+    torch.manual_seed(2)
+    cfg = NetConfig(kind="Rt", n_previous=3, n_rings=16, cols=40, channels=[4, 8], hidden=8)
+    net = OdometryNet(cfg)
+    net.eval()
+    x = torch.randn(2, 4, 3, 16, 40)
+    feats = net.cnn.frame_features(x.flatten(0, 1)).unflatten(0, (2, 4))
+    for a, b in zip(net(x), net.forward_frame_features(feats), strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-5)
+    with pytest.raises(ValueError, match="expected 4 frames"):
+        net(x[:, 1:])

@@ -178,3 +178,64 @@ def test_dataset_is_resumable(tmp_path):
     again = build_dataset(cfg, tmp_path)
     assert again["skipped"] == ["00", "01"] and again["split"]["test"] == ["01"]
     assert (tmp_path / "split.yaml").is_file()
+
+
+def test_encoded_drive_matches_the_log_encoded_by_the_trainer(tmp_path):
+    """simulate_encoded skips the log but gives the trainer's matrices of that same log."""
+    from cnnslam.lidar.encoding import Encoder
+    from cnnslam.simulation.log import simulate_encoded
+    from cnnslam.training.datasets import encode_log, load_encoded
+
+    enc = Encoder(16)
+    args = {"world": "urban", "sensor": "vlp16", "seconds": 2.5, "seed": 4}
+    simulate_log(tmp_path / "a.mcap", **args)
+    meta = simulate_encoded(tmp_path / "a", enc, **args)
+    ref = encode_log(tmp_path / "a.mcap", enc, tmp_path / "cache")
+    got = load_encoded(tmp_path / "a.images.npy", enc)
+    assert meta["scans"] == len(got) == len(ref) == 25 and meta["encoder"]["n_rings"] == 16
+    np.testing.assert_allclose(got.images, ref.images, atol=1e-6)
+    np.testing.assert_allclose(got.motion, ref.motion, atol=1e-6)
+    assert got.motion[-1][0, 3] > 0.01  # moving off after the standing start
+    with pytest.raises(Exception, match="encoded with"):
+        load_encoded(tmp_path / "a.images.npy", Encoder(16, resolution_deg=0.5))
+
+
+def test_chunks_cut_a_trajectory_into_short_drives_in_new_worlds(tmp_path):
+    from cnnslam.simulation.dataset import load_config
+
+    poses = tmp_path / "p.txt"
+    lines = [f"1 0 0 0 0 1 0 0 0 0 1 {0.5 * k}" for k in range(30)]  # 0.5 m a frame along z_cam
+    poses.write_text("\n".join(lines) + "\n")
+    cfg = {
+        "root": str(tmp_path),
+        "defaults": {"sensor": "vlp16", "split": "train"},
+        "chunks": [
+            {"prefix": "k", "trajectory": "p.txt", "chunk_scans": 8, "every_scans": 10,
+             "worlds": ["urban", "country"], "seed": 50},
+            {"prefix": "car", "seconds": 1.5, "count": 2, "worlds": "highway", "seed": 70},
+        ],
+    }  # fmt: skip
+    seqs = load_config(cfg)["sequences"]
+    assert [s["name"] for s in seqs] == ["k-000", "k-001", "k-002", "car-000", "car-001"]
+    assert [s.get("start_scan") for s in seqs[:3]] == [0, 10, 20]
+    assert [s["world"] for s in seqs] == ["urban", "country", "urban", "highway", "highway"]
+    assert [s["seed"] for s in seqs] == [50, 51, 52, 70, 71]
+    assert seqs[0]["max_scans"] == 8 and seqs[0]["sensor"] == "vlp16"
+    from cnnslam.lidar.encoding import Encoder
+
+    out = build_dataset(cfg, tmp_path / "enc", encoder=Encoder(16), shard=(1, 2))
+    assert out["built"] == ["k-001", "car-000"]  # every 2nd sequence from the 2nd
+    mot = np.load(tmp_path / "enc" / "k-001.motion.npy")
+    assert mot.shape == (8, 4, 4) and np.allclose(mot[1:, 0, 3], 0.5, atol=0.02)
+    with pytest.raises(SimulationError, match="unknown keys"):
+        load_config({"chunks": [{"prefix": "x", "lenght": 3}]})
+    with pytest.raises(SimulationError, match="start_scan 40"):
+        kitti_trajectory(poses, start_scan=40)
+
+
+def test_standing_still_drive_still_has_a_road():
+    T = np.tile(np.eye(4), (20, 1, 1))
+    T[:, 2, 3] = 1.73
+    stations = Trajectory(T, 0.1).path(1.0, 1.73)
+    assert stations.shape == (2, 3) and np.allclose(stations[1] - stations[0], [1, 0, 0])
+    World("urban", stations, seed=1)  # builds: the road runs along the heading

@@ -186,3 +186,30 @@ def test_without_validation_logs_best_follows_training_loss(tmp_path):
     s = train(cfg)
     assert s["val_samples"] == 0 and s["best_score"] == s["history"][0]["train_loss"]
     assert (tmp_path / "run" / "best.pt").is_file()
+
+
+def _write_encoded(folder, name, seq, enc):
+    import json
+
+    folder.mkdir(parents=True, exist_ok=True)
+    np.save(folder / f"{name}.images.npy", seq.images)
+    np.save(folder / f"{name}.motion.npy", seq.motion)
+    (folder / f"{name}.json").write_text(json.dumps({"encoder": enc.settings.to_dict()}))
+
+
+def test_trainer_reads_encoded_drives_by_pattern_with_cosine_lr(tmp_path):
+    enc = Encoder(16)
+    for k in range(3):
+        seq = datasets.synthetic_sequence(8, enc, seed=k)
+        _write_encoded(tmp_path / "enc", f"c-{k:03d}", seq, enc)
+    data = {"synthetic": None, "root": str(tmp_path), "train": ["enc/c-00[01].images.npy"],
+            "val": ["enc/c-002.images.npy"]}  # fmt: skip
+    cfg = _cfg(tmp_path, data=data, optim={"epochs": 2, "lr_schedule": "cosine", "lr": 1e-3})
+    s = train(cfg)
+    assert s["train_samples"] == 14 and s["val_samples"] == 7 and s["encoder"]["n_rings"] == 16
+    ckpt = torch.load(s["last"], weights_only=True)
+    lr = ckpt["optimizer"]["param_groups"][0]["lr"]
+    assert 1e-5 <= lr < 0.6e-3  # decayed past half-way by the last step
+    cfg["data"]["train"] = ["enc/none-*.images.npy"]
+    with pytest.raises(ConfigError, match="matches nothing"):
+        train(cfg)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 """Strip a training checkpoint to what inference needs (no optimizer state) for shipping.
 
-    .venv/bin/python tools/export_model.py runs/train-default/last.pt cnnslam/weights/cnn_rt.pt
+.venv/bin/python tools/export_model.py runs/train-default/last.pt cnnslam/weights/cnn_rt.pt
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 """How well the simulator transfers: CNN-t on the two real KITTI scans against their ground truth.
 
-    .venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir KITTI_SEQUENCE_DIR]
+.venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir KITTI_SEQUENCE_DIR]
 """
 
 from __future__ import annotations

@@ -81,6 +81,16 @@ class CnnPart(nn.Module):
         """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
         return self.first(x)
 
+    def pair_input(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+        """Raw frames M_n, M_{n-k} ([B, 3, H, W] each) -> pair features, the first layer as
+        one 6-channel convolution. The same function as pairs(frame_features(.)), cheaper to
+        train: slicing the shared responses costs more in the backward pass than it saves."""
+        w = self.first.weight
+        w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3] = [W_a | W_b]
+        x = torch.cat([cur, old], dim=1)
+        pre = nn.functional.conv2d(x, w_pair, self.first_bias, padding=1)
+        return self.rest(pre.contiguous(memory_format=torch.channels_last))
+
     def pairs(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
         """Frame features of M_n and M_{n-k} ([B, 2*c1, H, W] each) -> pair features."""
         pre = cur[:, : self.c1] + old[:, self.c1 :] + self.first_bias[:, None, None]

@@ -12,7 +12,7 @@ import yaml
 
 from cnnslam.errors import SimulationError
 from cnnslam.io.atomic import atomic_write
-from cnnslam.simulation.log import gt_path_for, simulate_log
+from cnnslam.simulation.log import gt_path_for, simulate_encoded, simulate_log
 
 log = logging.getLogger(__name__)
 
@@ -28,7 +28,45 @@ _SEQ_KEYS = {
     "seed",
     "max_scans",
     "moving_objects",
+    "start_scan",
 }
+_CHUNK_KEYS = {"prefix", "split", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
+               "worlds", "seed", "sensor", "moving_objects"}  # fmt: skip
+
+
+def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
+    """Short drives, each through its own seeded world: many places for training (see README).
+
+    A chunk block with a trajectory cuts it into pieces of chunk_scans taken every every_scans;
+    one with seconds makes count random drives. Worlds cycle through the given kinds.
+    """
+    out = []
+    for k, raw in enumerate(chunks):
+        c = {**{key: v for key, v in defaults.items() if key in _CHUNK_KEYS}, **raw}
+        unknown = set(c) - _CHUNK_KEYS
+        if unknown:
+            raise SimulationError(
+                f"dataset chunk block {k}: unknown keys {sorted(unknown)}; "
+                f"valid: {sorted(_CHUNK_KEYS)}"
+            )
+        worlds = c.get("worlds") or ["urban"]
+        worlds = [worlds] if isinstance(worlds, str) else list(worlds)
+        prefix, seed0 = str(c.get("prefix", f"c{k}")), int(c.get("seed", 1000 * (k + 1)))
+        base = {key: c[key] for key in ("split", "sensor", "moving_objects") if key in c}
+        if c.get("trajectory") is not None:
+            from cnnslam.io.trajectory import read_kitti_poses
+
+            n_poses = len(read_kitti_poses(c["trajectory"]))
+            length, every = int(c.get("chunk_scans", 50)), int(c.get("every_scans", 250))
+            starts = range(0, max(n_poses - length, 1), max(every, 1))
+            extra = [{"trajectory": c["trajectory"], "start_scan": s, "max_scans": length}
+                     for s in starts]  # fmt: skip
+        else:
+            extra = [{"seconds": float(c.get("seconds", 5.0))}] * int(c.get("count", 10))
+        for i, e in enumerate(extra):
+            out.append({**base, **e, "name": f"{prefix}-{i:03d}",
+                        "world": worlds[i % len(worlds)], "seed": seed0 + i})  # fmt: skip
+    return out
 
 
 def load_config(config: str | Path | dict) -> dict:
@@ -40,13 +78,25 @@ def load_config(config: str | Path | dict) -> dict:
             raise SimulationError(f"dataset config {path} not found")
         config = yaml.safe_load(path.read_text()) or {}
         base = path.parent
-    if not isinstance(config.get("sequences"), list) or not config["sequences"]:
-        raise SimulationError("dataset config needs a non-empty 'sequences' list")
+    chunks = config.get("chunks") or []
+    if not isinstance(chunks, list):
+        raise SimulationError("dataset config: 'chunks' must be a list of blocks")
+    listed = config.get("sequences") or []
+    if not isinstance(listed, list) or not (listed or chunks):
+        raise SimulationError("dataset config needs a non-empty 'sequences' or 'chunks' list")
     defaults = dict(config.get("defaults") or {})
     root = Path(config.get("root", ".")).expanduser()
     root = root if root.is_absolute() else (base / root)
+
+    def resolve(t):
+        t = Path(str(t)).expanduser()
+        return str(t if t.is_absolute() else (root / t).resolve())
+
+    for c in chunks:
+        if isinstance(c, dict) and c.get("trajectory") is not None:
+            c["trajectory"] = resolve(c["trajectory"])
     seqs = []
-    for k, raw in enumerate(config["sequences"]):
+    for k, raw in enumerate(list(listed) + _expand_chunks(chunks, defaults)):
         seq = {**defaults, **raw}
         unknown = set(seq) - _SEQ_KEYS
         if unknown:
@@ -57,8 +107,7 @@ def load_config(config: str | Path | dict) -> dict:
         if seq.get("split", "train") not in SPLITS:
             raise SimulationError(f"sequence {seq['name']}: split must be one of {SPLITS}")
         if seq.get("trajectory") is not None:
-            t = Path(str(seq["trajectory"])).expanduser()
-            seq["trajectory"] = str(t if t.is_absolute() else (root / t).resolve())
+            seq["trajectory"] = resolve(seq["trajectory"])
         seqs.append(seq)
     names = [s["name"] for s in seqs]
     if len(set(names)) != len(names):
@@ -70,22 +119,38 @@ def build_dataset(
     config: str | Path | dict[str, Any],
     out_dir: str | Path,
     progress: Callable[[int, int], None] | None = None,
+    encoder=None,
+    shard: tuple[int, int] = (0, 1),
 ) -> dict:
-    """Write out_dir/NN.mcap, NN.gt_kitti.txt per sequence and split.yaml; skips finished ones."""
+    """Write out_dir/NN.mcap, NN.gt_kitti.txt per sequence and split.yaml; skips finished ones.
+
+    With an encoder, each sequence goes straight to training matrices (NN.images.npy,
+    NN.motion.npy, NN.json: simulate_encoded) instead of a log. shard (i, n) builds every n-th
+    sequence from the i-th, so n processes can share the work.
+    """
     cfg = load_config(config)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     seqs = cfg["sequences"]
     done, built = [], []
+    index, n_shards = shard
     for k, seq in enumerate(seqs):
         name = str(seq["name"])
+        if k % n_shards != index:
+            continue
         log_path = out / f"{name}.mcap"
-        # The ground truth is written after the log is moved into place: both present = complete.
-        if log_path.is_file() and gt_path_for(log_path).is_file():
+        args = {key: v for key, v in seq.items() if key not in ("name", "split")}
+        # The ground truth (or the .json) is written last: its presence marks a finished one.
+        if encoder is not None:
+            if (out / f"{name}.json").is_file():
+                done.append(name)
+            else:
+                simulate_encoded(out / name, encoder, **args)
+                built.append(name)
+        elif log_path.is_file() and gt_path_for(log_path).is_file():
             log.info("%s: already complete, skipped", log_path)
             done.append(name)
         else:
-            args = {key: v for key, v in seq.items() if key not in ("name", "split")}
             simulate_log(log_path, **args)
             built.append(name)
         if progress is not None:

@@ -11,6 +11,7 @@ import numpy as np
 
 from cnnslam.errors import SimulationError
 from cnnslam.geometry import inv_pose
+from cnnslam.io.atomic import atomic_write
 from cnnslam.io.mcap import McapWriter
 from cnnslam.io.trajectory import write_kitti_poses
 from cnnslam.lidar.sensors import get_sensor
@@ -32,6 +33,66 @@ def gt_path_for(out_path: str | Path) -> Path:
     return p.with_name(p.stem + ".gt_kitti.txt")
 
 
+class _Drive:
+    """A seeded drive set up for simulation: trajectory, world, sensor, IMU and scan times."""
+
+    def __init__(
+        self,
+        world: str,
+        sensor: str,
+        imu_grade: str,
+        seconds: float | None,
+        trajectory: str | Path | None,
+        seed: int,
+        moving_objects: bool,
+        max_scans: int | None,
+        T_lidar_imu: np.ndarray | None,
+        distortion: bool,
+        noise: bool,
+        start_scan: int = 0,
+    ) -> None:
+        check_world(world)
+        model = get_sensor(sensor)
+        self.grade = get_imu_grade(imu_grade)
+        if seconds is not None and trajectory is not None:
+            raise SimulationError("give either --seconds or --trajectory, not both")
+        if max_scans is not None and max_scans <= 0:
+            raise SimulationError(f"--max-scans must be > 0, got {max_scans}")
+        if start_scan < 0 or (start_scan and trajectory is None):
+            raise SimulationError("start_scan needs a trajectory and must be >= 0")
+        period = model.period_s
+        if trajectory is not None:
+            traj = kitti_trajectory(trajectory, max_scans, start_scan)
+            n_scans = traj.n
+        else:
+            seconds = DEFAULT_SECONDS if seconds is None else float(seconds)
+            if not seconds > 0:
+                raise SimulationError(f"--seconds must be > 0, got {seconds}")
+            n_scans = int(np.floor(seconds / period + 1e-9))
+            if max_scans is not None:
+                n_scans = min(n_scans, max_scans)
+            if n_scans < 1:
+                raise SimulationError(f"--seconds {seconds} is shorter than one sweep ({period} s)")
+            traj = car_trajectory(n_scans * period + 1.0, seed, model.mount_height_m)
+        self.model, self.traj, self.n_scans, self.seed = model, traj, n_scans, seed
+        self.world = world
+        self.rng = np.random.default_rng([seed, 1])
+        env = World(world, traj.path(1.0, model.mount_height_m), seed=seed)
+        traffic = Traffic(env, seed) if moving_objects else None
+        self.lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
+        imu_rng = np.random.default_rng([seed, 2])
+        self.imu = ImuSimulator(self.grade, IMU_RATE_HZ, T_lidar_imu, imu_rng)
+        self.t_scan = np.arange(n_scans) * period
+        self.stamps = EPOCH_NS + np.round(self.t_scan * 1e9).astype(np.int64)
+        self.T_gt = traj.poses(self.t_scan)
+
+    def scan(self, k: int):
+        return self.lidar.scan(self.traj, float(self.t_scan[k]), int(self.stamps[k]), self.rng)
+
+    def distance_m(self) -> float:
+        return float(np.sum(np.linalg.norm(np.diff(self.T_gt[:, :3, 3], axis=0), axis=1)))
+
+
 def simulate_log(
     out_path: str | Path,
     world: str = "urban",
@@ -46,49 +107,25 @@ def simulate_log(
     T_lidar_imu: np.ndarray | None = None,
     distortion: bool = True,
     noise: bool = True,
+    start_scan: int = 0,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary."""
-    check_world(world)
-    model = get_sensor(sensor)
-    grade = get_imu_grade(imu_grade)
-    if seconds is not None and trajectory is not None:
-        raise SimulationError("give either --seconds or --trajectory, not both")
-    if max_scans is not None and max_scans <= 0:
-        raise SimulationError(f"--max-scans must be > 0, got {max_scans}")
-    period = model.period_s
-    if trajectory is not None:
-        traj = kitti_trajectory(trajectory, max_scans)
-        n_scans = traj.n
-    else:
-        seconds = DEFAULT_SECONDS if seconds is None else float(seconds)
-        if not seconds > 0:
-            raise SimulationError(f"--seconds must be > 0, got {seconds}")
-        n_scans = int(np.floor(seconds / period + 1e-9))
-        if max_scans is not None:
-            n_scans = min(n_scans, max_scans)
-        if n_scans < 1:
-            raise SimulationError(f"--seconds {seconds} is shorter than one sweep ({period} s)")
-        traj = car_trajectory(n_scans * period + 1.0, seed, model.mount_height_m)
-    rng = np.random.default_rng([seed, 1])
-    stations = traj.path(1.0, model.mount_height_m)
-    env = World(world, stations, seed=seed)
-    traffic = Traffic(env, seed) if moving_objects else None
-    lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
-    imu = ImuSimulator(grade, IMU_RATE_HZ, T_lidar_imu, np.random.default_rng([seed, 2]))
+    drive = _Drive(
+        world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
+        T_lidar_imu, distortion, noise, start_scan,
+    )  # fmt: skip
+    model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
+    n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
     # Noise covariances per sample, so a reader can weight the IMU without knowing the grade.
     var_g = (grade.gyro_noise_rad_s_sqrt_hz**2) * IMU_RATE_HZ
     var_a = (grade.accel_noise_m_s2_sqrt_hz**2) * IMU_RATE_HZ
     cov = (np.eye(3) * var_g, np.eye(3) * var_a)
-
-    t_scan = np.arange(n_scans) * period
-    stamps = EPOCH_NS + np.round(t_scan * 1e9).astype(np.int64)
     j = np.arange(
         -int(round(0.5 * period * IMU_RATE_HZ)),
-        int(round((t_scan[-1] + 0.5 * period) * IMU_RATE_HZ)) + 1,
+        int(round((drive.t_scan[-1] + 0.5 * period) * IMU_RATE_HZ)) + 1,
     )
     t_imu = j / IMU_RATE_HZ
     imu_stamps = EPOCH_NS + np.round(t_imu * 1e9).astype(np.int64)
-    T_gt = traj.poses(t_scan)
     out_path = Path(out_path)
     n_points = 0
     imu_done = 0
@@ -100,7 +137,7 @@ def simulate_log(
                 s = imu.sample(traj, t_imu[imu_done:end], imu_stamps[imu_done:end])
                 w.write_imu(s.stamp_ns, s.gyro, s.accel, topic="/imu/data", frame_id="imu", cov=cov)
                 imu_done = end
-            scan = lidar.scan(traj, float(t_scan[k]), int(stamps[k]), rng)
+            scan = drive.scan(k)
             n_points += len(scan)
             w.write_scan(scan, topic="/velodyne_points", frame_id="lidar")
             w.write_pose(
@@ -117,7 +154,6 @@ def simulate_log(
             w.write_imu(s.stamp_ns, s.gyro, s.accel, topic="/imu/data", frame_id="imu", cov=cov)
     gt_path = gt_path_for(out_path)
     write_kitti_poses(gt_path, inv_pose(T_gt[0]) @ T_gt)
-    dist = float(np.sum(np.linalg.norm(np.diff(T_gt[:, :3, 3], axis=0), axis=1)))
     summary = {
         "path": str(out_path),
         "ground_truth": str(gt_path),
@@ -125,12 +161,72 @@ def simulate_log(
         "imu_samples": len(t_imu),
         "duration_s": float(n_scans * period),
         "points_per_scan": n_points / n_scans,
-        "distance_m": dist,
+        "distance_m": drive.distance_m(),
         "world": world,
         "sensor": model.name,
         "imu_grade": grade.name,
         "seed": seed,
         "trajectory": None if trajectory is None else str(trajectory),
     }
-    log.info("simulated %s: %d scans, %.0f m", out_path, n_scans, dist)
+    log.info("simulated %s: %d scans, %.0f m", out_path, n_scans, summary["distance_m"])
     return summary
+
+
+def encoded_paths(out_stem: str | Path) -> tuple[Path, Path]:
+    """Where simulate_encoded puts a sequence: STEM.images.npy and STEM.motion.npy."""
+    p = Path(out_stem)
+    return p.with_name(p.name + ".images.npy"), p.with_name(p.name + ".motion.npy")
+
+
+def simulate_encoded(
+    out_stem: str | Path,
+    encoder,
+    world: str = "urban",
+    sensor: str = "hdl64e",
+    seconds: float | None = None,
+    trajectory: str | Path | None = None,
+    seed: int = 0,
+    moving_objects: bool = True,
+    max_scans: int | None = None,
+    start_scan: int = 0,
+    progress: Callable[[int, int], None] | None = None,
+    **_: object,
+) -> dict:
+    """A drive straight into training matrices: no log, only STEM.images.npy and .motion.npy.
+
+    The same scans as simulate_log with the same arguments (same seeds), encoded as the trainer
+    caches them (cnnslam.training.datasets), plus STEM.json with the encoder settings. Writing
+    the 2 MB point clouds is the slow part of a log; a training set of many short drives skips it.
+    """
+    import json
+
+    drive = _Drive(
+        world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
+        None, True, True, start_scan,
+    )  # fmt: skip
+    images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
+    for k in range(drive.n_scans):
+        images[k] = encoder.encode_scan(drive.scan(k))
+        if progress is not None:
+            progress(k + 1, drive.n_scans)
+    T = drive.T_gt
+    motion = np.concatenate([np.eye(4)[None], inv_pose(T[:-1]) @ T[1:]])
+    img_path, mot_path = encoded_paths(out_stem)
+    meta = {
+        "encoder": encoder.settings.to_dict(),
+        "scans": drive.n_scans,
+        "distance_m": drive.distance_m(),
+        "world": world,
+        "sensor": drive.model.name,
+        "seed": seed,
+        "trajectory": None if trajectory is None else str(trajectory),
+        "start_scan": start_scan,
+    }
+    for path, a in ((img_path, images), (mot_path, motion)):
+        tmp = path.with_name(f".{path.name}.tmp.npy")
+        np.save(tmp, a)
+        tmp.replace(path)
+    # The sidecar last: its presence marks the sequence complete.
+    with atomic_write(img_path.with_name(Path(out_stem).name + ".json")) as f:
+        json.dump(meta, f, indent=1)
+    return meta

@@ -144,17 +144,30 @@ class Trajectory:
         keep = np.concatenate([[True], np.diff(s) > 1e-6])
         s, ground = s[keep], ground[keep]
         if s[-1] < step_m:
-            return ground[[0, -1]] if len(ground) > 1 else ground
+            # Standing (nearly) still: one step along the heading, so the road has a direction.
+            ahead = e.R[0, :, 0] * np.array([1.0, 1.0, 0.0])
+            ahead /= max(np.linalg.norm(ahead), 1e-9)
+            return np.stack([ground[0], ground[0] + step_m * ahead])
         q = np.arange(0.0, s[-1], step_m)
         return np.stack([np.interp(q, s, ground[:, k]) for k in range(3)], axis=1)
 
 
-def kitti_trajectory(path: str | Path, max_scans: int | None = None) -> Trajectory:
-    """The LiDAR path of a KITTI poses file (camera frame) as a 10 Hz spline, x fwd, z up."""
+def kitti_trajectory(
+    path: str | Path, max_scans: int | None = None, start_scan: int = 0
+) -> Trajectory:
+    """The LiDAR path of a KITTI poses file (camera frame) as a 10 Hz spline, x fwd, z up.
+
+    start_scan skips the first poses (a piece of a long drive); time 0 is the first pose kept.
+    """
     try:
         T_cam = read_kitti_poses(path)
     except TrajectoryError as e:
         raise SimulationError(f"--trajectory: {e}") from None
+    if start_scan >= len(T_cam) - 1:
+        raise SimulationError(
+            f"--trajectory: {path} has {len(T_cam)} poses, start_scan {start_scan} leaves < 2"
+        )
+    T_cam = T_cam[start_scan:]
     if max_scans is not None:
         T_cam = T_cam[:max_scans]
     Tr = KITTI_TR_00_02

@@ -97,6 +97,41 @@ def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Seq
     return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
 
 
+def encoded_settings(images_path: str | Path) -> dict:
+    """Encoder settings of a sequence written by `cnnslam dataset --encoded` (its STEM.json)."""
+    p = Path(images_path)
+    meta = p.with_name(p.name[: -len(".images.npy")] + ".json")
+    try:
+        return dict(json.loads(meta.read_text())["encoder"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise InputError(f"{meta}: no encoder settings of {p.name} ({e})") from None
+
+
+def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
+    """A sequence of matrices written by `cnnslam dataset --encoded`, memory-mapped.
+
+    Its encoder settings must be the training encoder's: a network trained on one layout reads
+    nothing sensible from another.
+    """
+    p = Path(images_path)
+    found = encoded_settings(p)
+    if found != encoder.settings.to_dict():
+        raise InputError(f"{p}: encoded with {found}, the training encoder is {encoder.settings}")
+    mot = p.with_name(p.name[: -len(".images.npy")] + ".motion.npy")
+    images = np.load(p, mmap_mode="r")
+    motion = np.load(mot)
+    if images.shape[0] != motion.shape[0] or images.shape[1:] != (
+        3,
+        encoder.n_rings,
+        encoder.cols,
+    ):
+        raise InputError(
+            f"{p}: images {images.shape} and motions {motion.shape} do not match "
+            f"[F, 3, {encoder.n_rings}, {encoder.cols}] and [F, 4, 4]"
+        )
+    return Sequence(p.name[: -len(".images.npy")], images, motion)
+
+
 def _save_npy(path: Path, a: np.ndarray) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npy")
     np.save(tmp, a)
@@ -280,6 +315,8 @@ __all__ = [
     "Sequence",
     "YawClassDataset",
     "encode_log",
+    "encoded_settings",
+    "load_encoded",
     "log_ring_count",
     "motion_targets",
     "synthetic_sequence",

@@ -37,6 +37,8 @@ from cnnslam.training.datasets import (
     Sequence,
     YawClassDataset,
     encode_log,
+    encoded_settings,
+    load_encoded,
     log_ring_count,
     synthetic_sequence,
 )
@@ -95,6 +97,9 @@ class OptimSection(_Section):
     grad_clip: float = 10.0
     max_steps_per_epoch: int | None = None  # bound an epoch on long logs (random subset)
     max_val_samples: int | None = None  # evenly spaced validation subset (None: all)
+    lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: to lr_min over all steps
+    lr_min: float = 1e-5
+    bf16: bool = False  # CPU/GPU autocast to bfloat16 in the forward pass (about 2x on AVX512-BF16)
 
 
 class OutputSection(_Section):
@@ -136,7 +141,10 @@ def _encoder(cfg: TrainConfig) -> Encoder:
     if cfg.data.synthetic is not None:
         rings = e.n_rings or cfg.data.synthetic.n_rings
     else:
-        rings = e.n_rings or log_ring_count(Path(cfg.data.root) / cfg.data.train[0])
+        first = _expand(Path(cfg.data.root), cfg.data.train[:1], "train")[0]
+        rings = e.n_rings or (
+            encoded_settings(first)["n_rings"] if _is_encoded(first) else log_ring_count(first)
+        )
     return Encoder(rings, e.resolution_deg, e.height_norm_m, e.min_depth_m)
 
 
@@ -153,18 +161,39 @@ def _sequences(
         n = s.train_sequences
         return [mk(k) for k in range(n)], [mk(n + k) for k in range(s.val_sequences)]
     root = Path(d.root)
-    paths = [root / p for p in d.train], [root / p for p in d.val]
+    paths = _expand(root, d.train, "train"), _expand(root, d.val, "val")
     missing = [str(p) for p in paths[0] + paths[1] if not p.is_file()]
     if missing:
         raise ConfigError(f"training logs not found: {', '.join(missing[:3])}")
     # Rank 0 encodes and caches; the others read its cache afterwards.
     if info.is_main:
         for p in paths[0] + paths[1]:
-            encode_log(p, enc, d.cache_dir)
+            if not _is_encoded(p):
+                encode_log(p, enc, d.cache_dir)
     distributed.barrier(info)
-    return [encode_log(p, enc, d.cache_dir) for p in paths[0]], [
-        encode_log(p, enc, d.cache_dir) for p in paths[1]
-    ]
+
+    def load(p: Path) -> Sequence:
+        return load_encoded(p, enc) if _is_encoded(p) else encode_log(p, enc, d.cache_dir)
+
+    return [load(p) for p in paths[0]], [load(p) for p in paths[1]]
+
+
+def _is_encoded(p: Path) -> bool:
+    return p.name.endswith(".images.npy")
+
+
+def _expand(root: Path, entries: list[str], what: str) -> list[Path]:
+    """Entries relative to root; glob patterns (e.g. enc/*.images.npy) expand, sorted."""
+    out: list[Path] = []
+    for e in entries:
+        if any(ch in e for ch in "*?["):
+            hits = sorted(root.glob(e))
+            if not hits:
+                raise ConfigError(f"data.{what}: pattern {e!r} matches nothing under {root}")
+            out += hits
+        else:
+            out.append(root / e)
+    return out
 
 
 def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
@@ -306,7 +335,7 @@ def _loss(model, batch, use_nll: bool, classifier: bool, device: str) -> torch.T
         prev, cands, cls = (b.to(device) for b in batch)
         return torch.nn.functional.cross_entropy(model(prev, cands), cls)
     x, y = (b.to(device) for b in batch)
-    mean, log_var = model(x)
+    mean, log_var = (o.float() for o in model(x))
     if use_nll:
         return gaussian_nll(mean, log_var, y)
     # L2 warm-up also moves log_var towards the residual (detached), so NLL starts sensibly.
@@ -322,10 +351,18 @@ def _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch) -
         from tqdm import tqdm  # optional progress bar, trainer only
 
         batches = tqdm(loader, desc=f"epoch {epoch + 1}", leave=False)
+    o = cfg.optim
+    per_epoch = min(len(loader), o.max_steps_per_epoch or len(loader))
     for step, batch in enumerate(batches):
-        if cfg.optim.max_steps_per_epoch and step >= cfg.optim.max_steps_per_epoch:
+        if o.max_steps_per_epoch and step >= o.max_steps_per_epoch:
             break
-        loss = _loss(model, batch, use_nll, classifier, info.device)
+        if o.lr_schedule == "cosine":
+            frac = (epoch * per_epoch + step) / max(o.epochs * per_epoch, 1)
+            for g in opt.param_groups:
+                g["lr"] = o.lr_min + 0.5 * (o.lr - o.lr_min) * (1 + math.cos(math.pi * frac))
+        dev = "cuda" if info.device.startswith("cuda") else "cpu"
+        with torch.autocast(dev, dtype=torch.bfloat16, enabled=o.bf16):
+            loss = _loss(model, batch, use_nll, classifier, info.device)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
