@@ -4,11 +4,17 @@
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from pathlib import Path
 from typing import Annotated
 
-import typer
+# Before numpy loads: OpenBLAS's own threads spin between calls and starve the mapper's reader
+# and map threads (end to end 15.2 -> 19.6 scans/s, tools/bench_pipeline.py); torch keeps its
+# threads (config model.threads).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import typer  # noqa: E402
 
 app = typer.Typer(
     name="cnnslam",

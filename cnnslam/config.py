@@ -39,7 +39,9 @@ class ModelConfig(_Section):
     checkpoint: str | None = None  # None: the translation model shipped in cnnslam/weights
     rotation_checkpoint: str | None = None  # None: shipped rotation model (used without IMU)
     device: str = "cpu"
-    threads: int = 2  # torch intra-op threads on the CPU
+    # torch intra-op threads on the CPU; 1 is fastest end to end: the reader and the map keeper
+    # threads use the other core (tools/bench_pipeline.py: 18.0 scans/s with 1, 16.5 with 2)
+    threads: int = 1
 
 
 class ImuConfig(_Section):

@@ -102,7 +102,15 @@ def thin_scan(
     xyz = np.asarray(xyz, dtype=np.float32)
     r2 = np.einsum("ij,ij->i", xyz, xyz)
     keep = np.flatnonzero((r2 >= min_range_m**2) & (r2 <= max_range_m**2))
-    _, first = first_per_voxel(voxel_keys(xyz[keep], voxel_size_m))
+    p = xyz[keep]
+    off = int(np.ceil(max_range_m / voxel_size_m)) + 1
+    bits = (2 * off).bit_length()
+    if 3 * bits <= 31:  # the gated sweep fits int32 keys: half the bytes to sort
+        idx = np.floor(p * np.float32(1.0 / voxel_size_m)).astype(np.int32) + np.int32(off)
+        keys = (idx[:, 0] << (2 * bits)) | (idx[:, 1] << bits) | idx[:, 2]
+    else:
+        keys = voxel_keys(p, voxel_size_m)
+    _, first = first_per_voxel(keys)
     keep = keep[np.sort(first)]  # back in sensor order: the map's run test works on it
     inten = np.zeros(len(keep), np.float32) if intensity is None else intensity[keep]
     return xyz[keep], np.asarray(inten, np.float32)

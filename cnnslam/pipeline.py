@@ -170,6 +170,7 @@ class Mapper:
         self._store = None
         if self.config.output.write_map:
             self._store = factories.scan_store(self.out_dir, self.config.mapping)
+            self._keeper = _Worker(self._store_sweep, "cnnslam-map-keeper")
             self._first_scan = None
         try:
             for scan in self._timed_iter(self._scans(), "read"):
@@ -206,6 +207,9 @@ class Mapper:
         except KeyboardInterrupt:
             self.summary.interrupted = True
             log.warning("interrupted after %d scans: finishing with those", len(self.stamps_ns))
+        finally:
+            if self._store is not None:
+                self._keeper.close()  # every queued sweep stored (or its error raised)
         if len(self.stamps_ns) < 2:
             raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
         self.summary.scans = len(self.stamps_ns)
@@ -221,15 +225,20 @@ class Mapper:
             return
         todo = [(0, self._first_scan), (i, scan)] if i == 1 else [(i, scan)]
         period_s = max((scan.stamp_ns - self.stamps_ns[i - 1]) * 1e-9, 1e-3)
-        with self.timer("thin"):
-            for k, sc in todo:
-                if k % cfg.scan_stride:
-                    continue
-                xyz = sc.xyz
-                if cfg.deskew and sc.point_time is not None:
-                    xyz = factories.deskew(xyz, sc.point_time, step, period_s)
-                self._store.append(k, *factories.thin_scan(xyz, sc.intensity, cfg))
+        for k, sc in todo:
+            if k % cfg.scan_stride == 0:
+                self._keeper.put((k, sc, step, period_s))
         self._first_scan = None
+
+    def _store_sweep(self, item) -> None:
+        """Worker thread: its numpy work overlaps the CNN and the reader (both free the GIL)."""
+        k, scan, step, period_s = item
+        cfg = self.config.mapping
+        with self.timer("thin"):
+            xyz = scan.xyz
+            if cfg.deskew and scan.point_time is not None:
+                xyz = factories.deskew(xyz, scan.point_time, step, period_s)
+            self._store.append(k, *factories.thin_scan(xyz, scan.intensity, cfg))
 
     def _rotation(self, i: int, stamp_ns: int):
         """Relative rotation of step i-1 -> i: IMU when it covers the step, else the network."""
@@ -362,16 +371,17 @@ class Mapper:
 
 
 def _pin_malloc_thresholds() -> None:
-    """Keep glibc from growing its mmap threshold after the first freed multi-MB scan buffer:
-    it would then serve every scan from the heap, which fragments and never shrinks (RSS grew
-    ~1.5 MB a scan on a 4541-scan log; with the threshold pinned it stays flat)."""
+    """Fix glibc's mmap threshold at 32 MB instead of letting it grow after the first freed
+    multi-MB scan buffer (it would then serve every scan from the heap, which fragments: RSS grew
+    ~1.5 MB a scan on a 4541-scan log). Not lower: below a scan's size every temporary array is
+    a fresh mmap whose pages the kernel zeroes, a third of the run in system time."""
     try:
         libc = ctypes.CDLL("libc.so.6")
     except OSError:  # not glibc: nothing to do
         return
     M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
-    libc.mallopt(M_MMAP_THRESHOLD, 128 * 1024)
-    libc.mallopt(M_TRIM_THRESHOLD, 128 * 1024)
+    libc.mallopt(M_MMAP_THRESHOLD, 32 << 20)
+    libc.mallopt(M_TRIM_THRESHOLD, 64 << 20)
 
 
 def _prefetch(iterable, depth: int = 4):
@@ -407,6 +417,43 @@ def _prefetch(iterable, depth: int = 4):
             yield item
     finally:
         stop.set()
+
+
+class _Worker:
+    """One background thread applying fn to the items put, in order, over a bounded queue.
+    close() waits for the queue to drain and raises the first error fn raised."""
+
+    def __init__(self, fn, name: str, depth: int = 4) -> None:
+        self._q: queue.Queue = queue.Queue(maxsize=depth)
+        self._error: BaseException | None = None
+        self._fn = fn
+        self._thread = threading.Thread(target=self._run, daemon=True, name=name)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._q.get()
+            if item is _Worker._END:
+                return
+            if self._error is None:
+                try:
+                    self._fn(item)
+                except BaseException as e:  # raised in the caller by put() or close()
+                    self._error = e
+
+    def put(self, item) -> None:
+        if self._error is not None:
+            raise self._error
+        self._q.put(item)
+
+    def close(self) -> None:
+        if self._thread.is_alive():
+            self._q.put(_Worker._END)
+            self._thread.join()
+        if self._error is not None:
+            raise self._error
+
+    _END = object()
 
 
 @contextlib.contextmanager

@@ -239,3 +239,14 @@ def test_standing_still_drive_still_has_a_road():
     stations = Trajectory(T, 0.1).path(1.0, 1.73)
     assert stations.shape == (2, 3) and np.allclose(stations[1] - stations[0], [1, 0, 0])
     World("urban", stations, seed=1)  # builds: the road runs along the heading
+
+
+def test_tilted_mount_gives_the_motion_a_vertical_part():
+    T = np.tile(np.eye(4), (30, 1, 1))
+    T[:, 0, 3] = np.arange(30) * 1.0  # 1 m a step along x
+    pitch = np.deg2rad(3.0)
+    M = np.eye(4)
+    M[:3, :3] = [[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]]
+    tilted = Trajectory(T, 0.1).mounted(M).poses(np.array([1.0, 1.1]))
+    step = inv_pose(tilted[0]) @ tilted[1]
+    np.testing.assert_allclose(step[:3, 3], [np.cos(pitch), 0, np.sin(pitch)], atol=1e-9)

@@ -9,6 +9,7 @@ so a growing map or graph shows up.
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import sys
 import tempfile
@@ -16,6 +17,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the cnnslam command does (cli.py)
 
 from cnnslam.config import load_config  # noqa: E402
 from cnnslam.pipeline import Mapper  # noqa: E402
@@ -44,11 +46,15 @@ def run_mapper(
     max_scans: int | None = None,
     model: str | None = None,
     config: str | None = None,
-    threads: int = 2,
+    threads: int | None = None,
     progress=None,
 ):
-    """Mapper(load_config(...), log, out).run(): the summary and the mapper (poses, stamps)."""
-    overrides = {"input": {"max_scans": max_scans}, "model": {"threads": threads}}
+    """Mapper(load_config(...), log, out).run(): the summary and the mapper (poses, stamps).
+
+    threads: torch threads of the mapper (None: the config's, 1 by default)."""
+    overrides = {"input": {"max_scans": max_scans}, "model": {}}
+    if threads is not None:
+        overrides["model"]["threads"] = threads
     if model:
         overrides["model"]["checkpoint"] = str(model)
     mapper = Mapper(load_config(config, overrides), log, out_dir, progress=progress)
@@ -85,7 +91,7 @@ def bench_speed(args) -> None:
 
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
         summary, mapper = run_mapper(
-            args.log, out, args.max_scans, args.model, args.config, args.threads
+            args.log, out, args.max_scans, args.model, args.config, args.torch_threads
         )
     e2e = summary.scans / mapper.elapsed_s
     proc = processing_scans_per_s(summary)
@@ -125,7 +131,7 @@ def bench_memory(args) -> None:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="cnnslam-mem-") as out:
         summary, _ = run_mapper(
-            args.log, out, args.max_scans, args.model, args.config, args.threads, progress
+            args.log, out, args.max_scans, args.model, args.config, args.torch_threads, progress
         )
     wall = time.perf_counter() - t0
     print(
@@ -143,7 +149,10 @@ def main() -> None:
     ap.add_argument("--max-scans", type=int, default=None)
     ap.add_argument("--model", help="translation checkpoint (default: the shipped one)")
     ap.add_argument("--config", help="cnnslam config YAML")
-    ap.add_argument("--threads", type=int, default=2, help="torch and peer threads")
+    ap.add_argument("--threads", type=int, default=2, help="KISS-ICP threads (all cores)")
+    ap.add_argument(
+        "--torch-threads", type=int, default=None, help="mapper's torch threads (default: config)"
+    )
     ap.add_argument("--no-peer", action="store_true", help="skip KISS-ICP")
     ap.add_argument("--memory", action="store_true", help="peak RSS of the mapper alone")
     ap.add_argument("--sample-every", type=int, default=50, help="--memory: RSS every k scans")

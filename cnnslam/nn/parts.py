@@ -33,6 +33,7 @@ class NetConfig:
     channels: list[int] = field(default_factory=lambda: [16, 32, 64])
     hidden: int = 128  # fully connected layer after the concatenated pair features
     dropout: float = 0.2
+    batch_norm: bool = False  # BatchNorm before each ReLU: several times faster to train
     # Outputs are learned in scaled units (m for translation, degrees for rotation) so that the
     # targets are of order 1; predictions are divided back.
     translation_scale: float = 1.0
@@ -65,16 +66,21 @@ class NetConfig:
 class CnnPart(nn.Module):
     """Pair features of the paper's shared CNN part, with the first layer split per frame."""
 
-    def __init__(self, channels: list[int]) -> None:
+    def __init__(self, channels: list[int], batch_norm: bool = False) -> None:
         super().__init__()
         c1 = channels[0]
         self.c1 = c1
         # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
         self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
         self.first_bias = nn.Parameter(torch.zeros(c1))
-        layers: list[nn.Module] = [nn.ReLU(), nn.MaxPool2d(2)]
+
+        def norm(c: int) -> list[nn.Module]:
+            # Applied to the summed pair response, so the per-frame split stays exact.
+            return [nn.BatchNorm2d(c)] if batch_norm else []
+
+        layers: list[nn.Module] = [*norm(c1), nn.ReLU(), nn.MaxPool2d(2)]
         for cin, cout in zip(channels[:-1], channels[1:], strict=True):
-            layers += [nn.Conv2d(cin, cout, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2)]
+            layers += [nn.Conv2d(cin, cout, 3, padding=1), *norm(cout), nn.ReLU(), nn.MaxPool2d(2)]
         self.rest = nn.Sequential(*layers)
 
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:

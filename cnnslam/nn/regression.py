@@ -24,7 +24,7 @@ class OdometryNet(nn.Module):
         super().__init__()
         config.validate()
         self.config = config
-        self.cnn = CnnPart(config.channels)
+        self.cnn = CnnPart(config.channels, config.batch_norm)
         c, h, w = config.feature_shape()
         self.head = nn.Sequential(
             nn.Flatten(),

@@ -29,9 +29,10 @@ _SEQ_KEYS = {
     "max_scans",
     "moving_objects",
     "start_scan",
+    "mount_tilt_deg",
 }
 _CHUNK_KEYS = {"prefix", "split", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
-               "worlds", "seed", "sensor", "moving_objects"}  # fmt: skip
+               "worlds", "seed", "sensor", "moving_objects", "mount_tilt_deg"}  # fmt: skip
 
 
 def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
@@ -52,7 +53,11 @@ def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
         worlds = c.get("worlds") or ["urban"]
         worlds = [worlds] if isinstance(worlds, str) else list(worlds)
         prefix, seed0 = str(c.get("prefix", f"c{k}")), int(c.get("seed", 1000 * (k + 1)))
-        base = {key: c[key] for key in ("split", "sensor", "moving_objects") if key in c}
+        base = {
+            key: c[key]
+            for key in ("split", "sensor", "moving_objects", "mount_tilt_deg")
+            if key in c
+        }
         if c.get("trajectory") is not None:
             from cnnslam.io.trajectory import read_kitti_poses
 

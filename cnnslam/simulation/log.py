@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from cnnslam.errors import SimulationError
-from cnnslam.geometry import inv_pose
+from cnnslam.geometry import inv_pose, make_pose, rot_x, rot_y
 from cnnslam.io.atomic import atomic_write
 from cnnslam.io.mcap import McapWriter
 from cnnslam.io.trajectory import write_kitti_poses
@@ -50,6 +50,7 @@ class _Drive:
         distortion: bool,
         noise: bool,
         start_scan: int = 0,
+        mount_tilt_deg: float = 0.0,
     ) -> None:
         check_world(world)
         model = get_sensor(sensor)
@@ -74,6 +75,12 @@ class _Drive:
             if n_scans < 1:
                 raise SimulationError(f"--seconds {seconds} is shorter than one sweep ({period} s)")
             traj = car_trajectory(n_scans * period + 1.0, seed, model.mount_height_m)
+        if mount_tilt_deg:
+            # A sensor mounted with a small roll and pitch: its motion gains a vertical part.
+            roll, pitch = np.deg2rad(
+                np.random.default_rng([seed, 3]).uniform(-1, 1, 2) * mount_tilt_deg
+            )
+            traj = traj.mounted(make_pose(rot_y(pitch) @ rot_x(roll)))
         self.model, self.traj, self.n_scans, self.seed = model, traj, n_scans, seed
         self.world = world
         self.rng = np.random.default_rng([seed, 1])
@@ -108,11 +115,16 @@ def simulate_log(
     distortion: bool = True,
     noise: bool = True,
     start_scan: int = 0,
+    mount_tilt_deg: float = 0.0,
 ) -> dict:
-    """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary."""
+    """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
+
+    start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
+    random roll and pitch of up to this many degrees (seeded).
+    """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
-        T_lidar_imu, distortion, noise, start_scan,
+        T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg,
     )  # fmt: skip
     model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
     n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
@@ -189,6 +201,7 @@ def simulate_encoded(
     moving_objects: bool = True,
     max_scans: int | None = None,
     start_scan: int = 0,
+    mount_tilt_deg: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
     **_: object,
 ) -> dict:
@@ -202,7 +215,7 @@ def simulate_encoded(
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
-        None, True, True, start_scan,
+        None, True, True, start_scan, mount_tilt_deg,
     )  # fmt: skip
     images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
     for k in range(drive.n_scans):
@@ -221,6 +234,7 @@ def simulate_encoded(
         "seed": seed,
         "trajectory": None if trajectory is None else str(trajectory),
         "start_scan": start_scan,
+        "mount_tilt_deg": mount_tilt_deg,
     }
     for path, a in ((img_path, images), (mot_path, motion)):
         tmp = path.with_name(f".{path.name}.tmp.npy")

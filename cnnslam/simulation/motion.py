@@ -77,6 +77,10 @@ class Trajectory:
         )
         self._dp = np.diff(self._T[:, :3, 3], axis=0)
 
+    def mounted(self, M: np.ndarray) -> Trajectory:
+        """The path of a sensor fixed at M (4, 4) in this trajectory's frame: T(t) M."""
+        return Trajectory(self._T[2 : 2 + self.n] @ np.asarray(M, float), self.dt_s, self.t0_s)
+
     @property
     def t_start(self) -> float:
         """First time the spline is defined (one knot before the first control pose)."""

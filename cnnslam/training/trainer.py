@@ -56,6 +56,7 @@ class NetworkSection(_Section):
     channels: list[int] = [16, 32, 64]
     hidden: int = 128
     dropout: float = 0.2
+    batch_norm: bool = False  # BatchNorm in the CNN part (regression networks)
     # Classifier only (Sec. III-C): axis and classes over [-max_deg, max_deg].
     axis: Literal["x", "y", "z"] = "z"
     max_deg: float = 5.7
@@ -212,6 +213,7 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "n_previous": n.n_previous,
         "hidden": n.hidden,
         "dropout": n.dropout,
+        "batch_norm": n.batch_norm,
         **common,
     }
 

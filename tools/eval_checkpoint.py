@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: MIT
+"""A translation checkpoint on the simulated test sequences under the paper's CNN-t protocol.
+
+    .venv/bin/python tools/eval_checkpoint.py runs/train-t/last.pt [--sequences 08 09 10]
+
+Poses T_n = T_{n-1} [R_gt | t_cnn] scored with the official KITTI metric per sequence and pooled,
+plus the path-length ratio (predicted / true distance: a scale bias shows here first) and the
+per-frame translation error. Quick (cached encodings, a few seconds), for use during training.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from benchmark import ROOT, TEST_SEQUENCES, ground_truth, run_cnn_t_gt_rotation  # noqa: E402
+
+from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
+from cnnslam.nn.models import TranslationModel  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("checkpoint")
+    ap.add_argument("--sequences", nargs="+", default=list(TEST_SEQUENCES))
+    ap.add_argument("--data", default=str(ROOT / "data" / "sim"))
+    ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"))
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args()
+    model = TranslationModel.load(args.checkpoint, threads=args.threads)
+    results = []
+    head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m")
+    print(" ".join(f"{h:>{w}}" for h, w in zip(head, (4, 6, 8, 7, 9, 11), strict=True)))
+    for s in args.sequences:
+        log = Path(args.data) / f"{s}.mcap"
+        gt = ground_truth(log, None)
+        est = run_cnn_t_gt_rotation(log, model, gt, Path(args.cache_dir)).poses
+        k = kitti_odometry_error(gt, est)
+        results.append(k)
+        step_gt = np.linalg.inv(gt[:-1]) @ gt[1:]
+        step_est = np.linalg.inv(est[:-1]) @ est[1:]
+        d_gt = np.linalg.norm(step_gt[:, :3, 3], axis=1)
+        d_est = np.linalg.norm(step_est[:, :3, 3], axis=1)
+        frame = np.linalg.norm(step_est[:, :3, 3] - step_gt[:, :3, 3], axis=1).mean()
+        print(
+            f"{s:>4} {len(gt):>6} {k.t_err_pct:>8.2f} {k.r_err_deg_100m:>7.3f} "
+            f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f}"
+        )
+    p = kitti_pooled(results)
+    print(f"pooled t_err {p.t_err_pct:.2f} %  r_err {p.r_err_deg_100m:.3f} deg/100m "
+          f"({p.num_segments} segments)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
