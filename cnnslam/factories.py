@@ -13,8 +13,8 @@ from cnnslam.geometry import inv_pose, make_pose, rpy_to_matrix
 from cnnslam.types import GroundTruth, ImuSamples, Scan
 
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
-# One CNN-Rt (paper Sec. III-B) serves both: its translation always, its rotation without IMU.
-SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_rt.pt"
+# CNN-t (paper Sec. III-B) for every log; the rotation of a CNN-Rt for logs without IMU.
+SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_t.pt"
 SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_rt.pt"
 
 

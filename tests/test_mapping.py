@@ -6,7 +6,7 @@ import logging
 import numpy as np
 
 from cnnslam.geometry import interpolate_pose, inv_pose, make_pose, rot_z, transform_points
-from cnnslam.mapping import ScanStore, VoxelMap, deskew, thin_scan
+from cnnslam.mapping import ScanStore, VoxelMap, deskew, first_per_voxel, thin_scan, voxel_keys
 
 
 def test_deskew_recovers_static_scan():
@@ -57,6 +57,23 @@ def test_thin_scan_keeps_the_first_point_per_voxel_in_sensor_order():
     np.testing.assert_array_equal(i, [0, 3])  # too near, too far, and two repeats dropped
     np.testing.assert_array_equal(xyz, pts[[0, 3]])
     assert thin_scan(pts, None, 1.0, 2.0, 80.0)[1].tolist() == [0.0, 0.0]
+    # A point just inside the gate after one just outside it, in the same voxel, is kept.
+    edge = np.array([[1.9, 0.1, 0.1], [2.1, 0.1, 0.1]], np.float32)
+    assert thin_scan(edge, None, 1.0, 2.0, 80.0)[0].tolist() == [edge[1].tolist()]
+
+
+def test_thin_scan_fast_keys_agree_with_the_general_ones():
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(-90, 90, (20000, 3)).astype(np.float32)
+    pts[::2] = pts[1::2] + 0.01  # neighbours in one voxel
+    fast = thin_scan(pts, None, 0.5, 2.0, 80.0)[0]  # 31-bit keys
+    r = np.linalg.norm(pts, axis=1)
+    gated = np.flatnonzero((r >= 2.0) & (r <= 80.0))
+    _, first = first_per_voxel(voxel_keys(pts[gated], 0.5))
+    assert len(fast) > 1000
+    np.testing.assert_array_equal(fast, pts[gated[np.sort(first)]])
+    coarse = thin_scan(pts, None, 0.05, 2.0, 80.0)[0]  # too fine for 31 bits: the general path
+    assert len(coarse) > len(fast)
 
 
 def test_scan_store_round_trip_within_quantisation(tmp_path):
@@ -68,7 +85,7 @@ def test_scan_store_round_trip_within_quantisation(tmp_path):
     assert list(tmp_path.iterdir()) == []  # the temporary file has no name
     got = list(store)
     assert [g[0] for g in got] == [10, 11, 12] and len(store) == 3
-    for (k, xyz, inten), ref in zip(got, scans, strict=True):
+    for (_, xyz, inten), ref in zip(got, scans, strict=True):
         assert xyz.shape == ref.shape and xyz.dtype == np.float32 and inten.shape == (len(ref),)
         assert np.abs(xyz - ref).max(initial=0) <= 0.0025 + 1e-6  # half a 5 mm step
     store.close()

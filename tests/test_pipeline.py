@@ -238,3 +238,30 @@ def test_cli_help_and_dump_config():
         assert verb in r.stdout
     r = _cli("dump-config")
     assert r.returncode == 0 and "voxel_size_m" in r.stdout
+
+
+def test_worker_applies_in_order_and_hands_its_error_back():
+    from cnnslam.pipeline import _Worker
+
+    seen = []
+    w = _Worker(seen.append, "t")
+    for k in range(10):
+        w.put(k)
+    w.close()
+    assert seen == list(range(10))
+
+    def fail(k):
+        if k == 2:
+            raise ValueError("bad sweep 2")
+        seen.append(k)
+
+    seen.clear()
+    w = _Worker(fail, "t")
+    for k in range(5):
+        try:
+            w.put(k)
+        except ValueError:
+            break
+    with pytest.raises(ValueError, match="bad sweep 2"):
+        w.close()
+    assert seen == [0, 1]  # nothing after the failure is applied

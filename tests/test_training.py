@@ -213,3 +213,47 @@ def test_trainer_reads_encoded_drives_by_pattern_with_cosine_lr(tmp_path):
     cfg["data"]["train"] = ["enc/none-*.images.npy"]
     with pytest.raises(ConfigError, match="matches nothing"):
         train(cfg)
+
+
+def test_batch_norm_statistics_are_re_estimated_under_the_final_weights():
+    from cnnslam.nn.checkpoint import build_network
+    from cnnslam.training.trainer import recalibrate_batch_norm
+
+    enc = Encoder(16)
+    seqs = [datasets.synthetic_sequence(10, enc, seed=k) for k in range(2)]
+    net = build_network(
+        {"kind": "t", "n_rings": 16, "cols": 360, "channels": [4, 8], "hidden": 8,
+         "batch_norm": True}
+    )  # fmt: skip
+    ds = datasets.PairDataset(seqs, 1, "t", net.output_scale().numpy())
+    bn = net.cnn.rest[0]
+    net.eval()
+    assert float(bn.running_mean.abs().sum()) == 0.0  # fresh: mean 0, var 1
+    recalibrate_batch_norm(net, ds, batches=4, batch_size=4)
+    assert bn.momentum == 0.1 and not net.training  # settings and mode restored
+    x = torch.stack([ds[i][0] for i in range(len(ds))])
+    with torch.no_grad():  # the first BN's input: the first layer's pair response
+        w = net.cnn.first.weight
+        w6 = torch.cat([w[: net.cnn.c1], w[net.cnn.c1 :]], dim=1)
+        z = torch.nn.functional.conv2d(x.flatten(1, 2)[:, [3, 4, 5, 0, 1, 2]], w6,
+                                       net.cnn.first_bias, padding=1)  # fmt: skip
+    # 16 of the 18 pairs seen: the estimate is close to the statistics of all of them.
+    np.testing.assert_allclose(bn.running_mean, z.mean(dim=(0, 2, 3)), rtol=0.2, atol=0.02)
+
+
+def test_cnn_part_initialised_from_another_n_and_wall_budget_ends_training(tmp_path):
+    first = train(_cfg(tmp_path, optim={"epochs": 1}))
+    cfg = _cfg(tmp_path, optim={"epochs": 50, "max_minutes": 0.0, "lr": 0.0})
+    cfg["network"]["n_previous"] = 2
+    cfg["init_cnn_from"] = first["last"]
+    cfg["output"]["dir"] = str(tmp_path / "n2")
+    s = train(cfg)
+    assert s["epochs"] == 1  # the budget (none) is spent after the first epoch
+    a = torch.load(first["last"], weights_only=True)["state_dict"]
+    b = torch.load(s["last"], weights_only=True)["state_dict"]
+    assert a["head.2.weight"].shape != b["head.2.weight"].shape  # N = 2: a wider head
+    torch.testing.assert_close(a["cnn.first.weight"], b["cnn.first.weight"])  # lr 0: as copied
+    cfg["network"]["channels"] = [4, 8, 8]
+    cfg["output"]["dir"] = str(tmp_path / "bad")
+    with pytest.raises(ConfigError, match="not this network's"):
+        train(cfg)

@@ -134,13 +134,18 @@ def bench_memory(args) -> None:
             args.log, out, args.max_scans, args.model, args.config, args.torch_threads, progress
         )
     wall = time.perf_counter() - t0
-    print(
-        f"cnnslam map {args.log}: {summary.scans} scans, {summary.distance_m:.0f} m, "
-        f"{wall:.1f} s, map {summary.map_points} points"
-    )
-    print(f"RSS before the run {base:.0f} MiB; peak (ru_maxrss) {peak_rss_mib():.0f} MiB")
     for i, mib in samples:
         print(f"  after scan {i:>6}: RSS {mib:7.0f} MiB")
+    print(
+        f"cnnslam map {args.log}: {summary.scans} scans, {summary.distance_m:.0f} m, "
+        f"{wall:.1f} s ({summary.scans / wall:.1f} scans/s), map {summary.map_points} points"
+    )
+    opt = summary.stage_s.get("optimize", float("nan"))
+    print(f"batch optimisation of {summary.scans} poses: {opt:.2f} s (target < 2 s)")
+    print(
+        f"RSS before the run {base:.0f} MiB; peak (ru_maxrss) {peak_rss_mib():.0f} MiB "
+        "(target < 3072 MiB)"
+    )
 
 
 def main() -> None:

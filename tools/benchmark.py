@@ -166,7 +166,8 @@ def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None)
 
     overrides = {
         "input": {"max_scans": n},
-        "model": {"checkpoint": model, "rotation_checkpoint": rotation_model, "threads": THREADS},
+        # torch threads: the config's default (1), the fastest end to end (tools/bench_pipeline.py)
+        "model": {"checkpoint": model, "rotation_checkpoint": rotation_model},
     }
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
         mapper = Mapper(load_config(None, overrides), log, out)
@@ -224,6 +225,7 @@ def checkpoint_budget(path: str | Path) -> dict:
         "train_logs": data.get("train"),
         "best_score": meta.get("best_score"),
         "encoder": ckpt.encoder,
+        "init_cnn_from": cfg.get("init_cnn_from"),
     }
 
 
@@ -239,6 +241,8 @@ def budget_line(b: dict) -> str:
         f"on {b.get('device')} x {b.get('threads')} threads",
         f"train logs {', '.join(Path(x).stem for x in b.get('train_logs') or []) or '?'}",
     ]
+    if b.get("init_cnn_from"):
+        parts.append(f"CNN part initialised from `{b['init_cnn_from']}`")
     return f"`{b['path']}`: " + "; ".join(parts)
 
 

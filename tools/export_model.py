@@ -1,13 +1,18 @@
 # SPDX-License-Identifier: MIT
 """Strip a training checkpoint to what inference needs (no optimizer state) for shipping.
 
-.venv/bin/python tools/export_model.py runs/train-default/last.pt cnnslam/weights/cnn_rt.pt
+.venv/bin/python tools/export_model.py runs/train-t/last.pt cnnslam/weights/cnn_t.pt --half
+
+--half stores the weights as float16 (half the file; loading casts them back to float32) and
+prints the largest change it makes to the outputs on a random input, to check it is harmless.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+import torch
 
 from cnnslam.nn.checkpoint import load_network, save_checkpoint
 
@@ -17,9 +22,22 @@ def main() -> None:
     ap.add_argument("checkpoint", type=Path, help="training checkpoint (last.pt / best.pt)")
     ap.add_argument("output", type=Path, help="shipped file to write")
     ap.add_argument("--recipe", default="configs/train/default.yaml", help="recorded in the meta")
+    ap.add_argument("--half", action="store_true", help="store float16 weights")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
+    if args.half:
+        meta["weights_dtype"] = "float16"
+        net.eval()
+        c = net.config
+        x = torch.rand(2, c.n_previous + 1, 3, c.n_rings, c.cols) * 3
+        with torch.no_grad():
+            ref = net(x)[0]
+            net.half()
+            net.float()  # the weights rounded to float16, as a loader will see them
+            out = net(x)[0]
+        print(f"float16 weights change the outputs by at most {float((out - ref).abs().max()):.2e}")
+        net.half()
     save_checkpoint(args.output, net, ckpt.encoder, meta)
     size_mb = args.output.stat().st_size / 1e6
     print(f"wrote {args.output} ({size_mb:.1f} MB): {ckpt.net_config} encoder {ckpt.encoder}")

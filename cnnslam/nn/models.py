@@ -70,7 +70,9 @@ class _RegressionModel:
         want = (3, c.n_rings, c.cols)
         if tuple(images.shape[-3:]) != want:
             raise ValueError(f"frames must be {want}, got {tuple(images.shape[-3:])}")
-        return torch.from_numpy(np.ascontiguousarray(images, dtype=np.float32))
+        a = np.ascontiguousarray(images, dtype=np.float32)
+        # Read-only input (a memory-mapped cache): torch wants to own writable memory.
+        return torch.from_numpy(a if a.flags.writeable else a.copy())
 
     def _output(self, mean: torch.Tensor, log_var: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
         mu = mean[0, self._sel].double().numpy() / self._scale

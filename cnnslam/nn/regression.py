@@ -35,30 +35,29 @@ class OdometryNet(nn.Module):
         )
 
     def forward(self, frames: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        b, n1 = frames.shape[:2]
-        n = n1 - 1
-        if n != self.config.n_previous:
-            raise ValueError(f"expected {self.config.n_previous + 1} frames, got {n1}")
         # Batches: one 6-channel first layer per pair (cheap backward). Streaming (models.py)
         # shares each frame's first-layer responses across its pairs: forward_frame_features.
-        cur = frames[:, -1:].expand(b, n, *frames.shape[2:]).flatten(0, 1)
-        old = frames[:, :-1].flip(1).flatten(0, 1)
-        return self._head(self.cnn.pair_input(cur, old), b, n)
+        cur, old = self._pairs(frames)
+        return self._head(self.cnn.pair_input(cur, old), frames.shape[0])
 
     def forward_frame_features(self, feats: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """[B, N+1, 2*c1, H, W] first-layer frame features -> (mean, log_var), scaled units."""
-        b, n1 = feats.shape[:2]
+        cur, old = self._pairs(feats)
+        return self._head(self.cnn.pairs(cur, old), feats.shape[0])
+
+    def _pairs(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """[B, N+1, ...] oldest first -> current and older halves [B*N, ...] of the N pairs;
+        pair k (k = 1..N) pairs the current frame with frame n-k, index -1-k."""
+        b, n1 = x.shape[:2]
         n = n1 - 1
         if n != self.config.n_previous:
             raise ValueError(f"expected {self.config.n_previous + 1} frames, got {n1}")
-        cur = feats[:, -1:].expand(b, n, *feats.shape[2:]).flatten(0, 1)
-        # Pair k (k = 1..N) pairs the current frame with frame n-k: index -1-k.
-        old = feats[:, :-1].flip(1).flatten(0, 1)
-        return self._head(self.cnn.pairs(cur, old), b, n)
+        cur = x[:, -1:].expand(b, n, *x.shape[2:]).flatten(0, 1)
+        return cur, x[:, :-1].flip(1).flatten(0, 1)
 
-    def _head(self, pair: torch.Tensor, b: int, n: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def _head(self, pair: torch.Tensor, b: int) -> tuple[torch.Tensor, torch.Tensor]:
         """[B*N, C, h, w] pair features, ordered k = 1..N per sample -> (mean, log_var)."""
-        out = self.head(pair.unflatten(0, (b, n)))
+        out = self.head(pair.unflatten(0, (b, self.config.n_previous)))
         mean, log_var = out.chunk(2, dim=1)
         return mean, log_var.clamp(*LOG_VAR_RANGE)
 

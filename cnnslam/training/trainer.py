@@ -101,6 +101,8 @@ class OptimSection(_Section):
     lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: to lr_min over all steps
     lr_min: float = 1e-5
     bf16: bool = False  # CPU/GPU autocast to bfloat16 in the forward pass (about 2x on AVX512-BF16)
+    bn_batches: int = 50  # BatchNorm statistics re-estimated on this many batches an epoch
+    max_minutes: float | None = None  # wall budget: the epoch running when it is spent is the last
 
 
 class OutputSection(_Section):
@@ -116,6 +118,9 @@ class TrainConfig(_Section):
     optim: OptimSection = OptimSection()
     output: OutputSection = OutputSection()
     seed: int = 0
+    # A checkpoint whose CNN part (the shared convolutions, Sec. III-B) starts this network; the
+    # fully connected head starts fresh (its size depends on N).
+    init_cnn_from: str | None = None
     threads: int = 2  # torch threads per process
     device: str = "cpu"
 
@@ -253,7 +258,10 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
     opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
     out = Path(cfg.output.dir)
+    if cfg.init_cnn_from and not (cfg.output.resume and (out / "last.pt").is_file()):
+        _init_cnn(net, cfg.init_cnn_from)
     start, best, history = _resume(cfg, net, opt, out)
+    t_begin = time.perf_counter()
     model = net
     if info.enabled:
         ids = [info.local_rank] if info.device.startswith("cuda") else None
@@ -280,9 +288,12 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         t0 = time.perf_counter()
         use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
         tr = _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch)
+        recalibrate_batch_norm(net, train_ds, cfg.optim.bn_batches, cfg.optim.batch_size, epoch)
         va = _validate(cfg, net, val_ds, classifier, info)
         row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
         history.append(row)
+        spent = (time.perf_counter() - t_begin) / 60.0
+        last_epoch = cfg.optim.max_minutes is not None and spent >= cfg.optim.max_minutes
         # Select on validation loss; without validation logs, on training loss.
         score = va["val_loss"] if math.isfinite(va["val_loss"]) else tr["train_loss"]
         row["score"] = score
@@ -293,6 +304,9 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
             if callback is not None:
                 callback(epoch, row)
         log.info("epoch %d: %s", epoch + 1, row)
+        if last_epoch:
+            log.info("training budget of %.1f min spent after epoch %d", spent, epoch + 1)
+            break
     summary = {
         "epochs": len(history),
         "history": history,
@@ -308,6 +322,18 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         "world_size": info.world_size,
     }
     return summary
+
+
+def _init_cnn(net, path: str) -> None:
+    """Copy the CNN part's weights (and BatchNorm statistics) of checkpoint `path` into net."""
+    ckpt = load_checkpoint(path)
+    own = net.state_dict()
+    part = {k: v for k, v in ckpt.state_dict.items() if k.startswith("cnn.")}
+    mine = {k for k in own if k.startswith("cnn.")}
+    if set(part) != mine or any(part[k].shape != own[k].shape for k in part):
+        raise ConfigError(f"init_cnn_from {path}: its CNN part is not this network's")
+    net.load_state_dict({**own, **{k: v.to(own[k].dtype) for k, v in part.items()}})
+    log.info("CNN part initialised from %s", path)
 
 
 def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
@@ -330,6 +356,36 @@ def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
     )
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
+
+
+@torch.no_grad()
+def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: int = 0) -> None:
+    """Replace BatchNorm's running statistics by their plain average over `batches` training
+    batches under the final weights. The running (momentum) averages lag the weights: on the
+    shipped recipe they put the eval-mode error at 0.52 m a frame against 0.14 m in train mode;
+    re-estimated, eval mode gives 0.15 m. Every rank draws the same batches."""
+    bns = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    if not bns or batches <= 0 or len(dataset) == 0:
+        return
+    saved = [m.momentum for m in bns]
+    for m in bns:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    gen = torch.Generator().manual_seed(10_000 + seed)
+    loader = DataLoader(dataset, batch_size, shuffle=True, generator=gen, drop_last=True)
+    was_training = net.training
+    net.train()
+    device = next(net.parameters()).device
+    for k, batch in enumerate(loader):
+        if k >= batches:
+            break
+        if len(batch) == 2:  # regression: (frames, target)
+            net(batch[0].to(device))
+        else:  # classifier: (previous, candidates, class)
+            net(batch[0].to(device), batch[1].to(device))
+    for m, mom in zip(bns, saved, strict=True):
+        m.momentum = mom
+    net.train(was_training)
 
 
 def _loss(model, batch, use_nll: bool, classifier: bool, device: str) -> torch.Tensor:
