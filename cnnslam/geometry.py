@@ -33,6 +33,11 @@ def relative(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
     return inv_pose(Ta) @ Tb
 
 
+def step_motions(T: np.ndarray) -> np.ndarray:
+    """(F, 4, 4) poses -> the motion of each in the frame of the one before; [0] is identity."""
+    return np.concatenate([np.eye(4)[None], inv_pose(T[:-1]) @ T[1:]])
+
+
 def transform_points(T: np.ndarray, xyz: np.ndarray) -> np.ndarray:
     """Points (N, 3) moved by T (4, 4)."""
     return xyz @ T[:3, :3].T + T[:3, 3]

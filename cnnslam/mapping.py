@@ -76,12 +76,17 @@ def voxel_keys(xyz: np.ndarray, voxel_size_m: float) -> np.ndarray:
     return np.where(ok, keys, -1)
 
 
-def first_per_voxel(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted distinct valid voxel keys and the index of the first point in each."""
-    # Neighbours along a ring often share a voxel: drop those runs before the sort.
+def _run_starts(keys: np.ndarray) -> np.ndarray:
+    """True where a key differs from the one before: neighbours along a ring often share a
+    voxel, and dropping those repeats first makes the sort that follows much shorter."""
     run = np.ones(len(keys), bool)
     run[1:] = keys[1:] != keys[:-1]
-    idx = np.flatnonzero(run)
+    return run
+
+
+def first_per_voxel(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted distinct valid voxel keys and the index of the first point in each."""
+    idx = np.flatnonzero(_run_starts(keys))
     keys, first = np.unique(keys[idx], return_index=True)
     valid = keys >= 0
     return keys[valid], idx[first[valid]]
@@ -109,21 +114,19 @@ def thin_scan(
         # sort of those finds the first point of each voxel (3x faster than np.unique's).
         idx = np.floor(xyz * np.float32(1.0 / voxel_size_m)).astype(np.int32) + np.int32(off)
         keys = np.where(ok, (idx[:, 0] << (2 * bits)) | (idx[:, 1] << bits) | idx[:, 2], -1)
-        run = np.ones(len(keys), bool)
-        run[1:] = keys[1:] != keys[:-1]  # neighbours along a ring often share a voxel
-        cand = np.flatnonzero(run & ok)
+        cand = np.flatnonzero(_run_starts(keys) & ok)
         packed = (keys[cand].astype(np.int64) << 32) | cand
         packed.sort()
-        k = packed >> 32
-        first = np.ones(len(k), bool)
-        first[1:] = k[1:] != k[:-1]
-        keep = np.sort(packed[first] & 0xFFFFFFFF)  # back in sensor order
+        keep = np.sort(packed[_run_starts(packed >> 32)] & 0xFFFFFFFF)  # back in sensor order
     else:
         gated = np.flatnonzero(ok)
         _, first_idx = first_per_voxel(voxel_keys(xyz[gated], voxel_size_m))
         keep = gated[np.sort(first_idx)]
     inten = np.zeros(len(keep), np.float32) if intensity is None else intensity[keep]
     return xyz[keep], np.asarray(inten, np.float32)
+
+
+_STORE_DTYPE = np.dtype([("q", "<i2", 3), ("i", "<f2")])  # a kept point: 8 bytes
 
 
 class ScanStore:
@@ -145,7 +148,7 @@ class ScanStore:
     def append(self, k: int, xyz: np.ndarray, intensity: np.ndarray) -> None:
         q = np.round(np.asarray(xyz, np.float64) / self.step_m)
         q = np.clip(q, -32767, 32767).astype("<i2")
-        rec = np.empty(len(q), dtype=[("q", "<i2", 3), ("i", "<f2")])
+        rec = np.empty(len(q), dtype=_STORE_DTYPE)
         rec["q"], rec["i"] = q, np.asarray(intensity, np.float32)
         self._file.write(rec.tobytes())
         self._index.append((k, self._offset, len(q)))
@@ -157,9 +160,9 @@ class ScanStore:
     def __iter__(self):
         """(scan index, xyz (N, 3) float32, intensity (N,) float32) in the order appended."""
         self._file.flush()
-        dt = np.dtype([("q", "<i2", 3), ("i", "<f2")])
+        size = _STORE_DTYPE.itemsize
         for k, off, n in self._index:
-            rec = np.frombuffer(os.pread(self._file.fileno(), n * dt.itemsize, off), dtype=dt)
+            rec = np.frombuffer(os.pread(self._file.fileno(), n * size, off), dtype=_STORE_DTYPE)
             yield (
                 k,
                 rec["q"].astype(np.float32) * np.float32(self.step_m),

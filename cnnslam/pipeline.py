@@ -142,11 +142,8 @@ class Mapper:
         if self.imu_rotations is None:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
 
-    def _scans(self, warn: bool = True):
-        """Scans of the log after the configured skip, up to max_scans, with rings filled.
-
-        warn: count the skipped scans (the first pass does; the map pass reads the same ones).
-        """
+    def _scans(self):
+        """Scans of the log after the configured skip, up to max_scans, with rings filled."""
         cfg = self.config.input
         n_used = 0
         it = iter(self.reader)
@@ -156,8 +153,7 @@ class Mapper:
             if cfg.max_scans is not None and n_used >= cfg.max_scans:
                 break
             if len(scan) < cfg.min_points_per_scan:
-                if warn:
-                    self._warn(f"scans with fewer than {cfg.min_points_per_scan} points skipped")
+                self._warn(f"scans with fewer than {cfg.min_points_per_scan} points skipped")
                 continue
             n_used += 1
             yield self.ring_filler(scan)
@@ -354,11 +350,6 @@ class Mapper:
             return self.config.input.max_scans
         n = max(n - self.config.input.skip_scans, 0)
         return min(n, self.config.input.max_scans or n)
-
-    def scan_period_s(self) -> float:
-        if len(self.stamps_ns) < 2:
-            return 0.1
-        return float(np.median(np.diff(self.stamps_ns))) * 1e-9
 
     def _warn(self, message: str) -> None:
         """Warnings go to the log once and into the summary with a count."""

@@ -12,12 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import os
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the cnnslam command does (cli.py)
 
 from cnnslam.config import read_yaml_mapping  # noqa: E402
 from cnnslam.training import train  # noqa: E402

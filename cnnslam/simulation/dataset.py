@@ -147,7 +147,9 @@ def build_dataset(
         args = {key: v for key, v in seq.items() if key not in ("name", "split")}
         # The ground truth (or the .json) is written last: its presence marks a finished one.
         if encoder is not None:
-            if (out / f"{name}.json").is_file():
+            from cnnslam.training.datasets import encoded_files  # imports torch: only here
+
+            if encoded_files(out / name)[2].is_file():
                 done.append(name)
             else:
                 simulate_encoded(out / name, encoder, **args)

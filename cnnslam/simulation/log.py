@@ -10,8 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from cnnslam.errors import SimulationError
-from cnnslam.geometry import inv_pose, make_pose, rot_x, rot_y
-from cnnslam.io.atomic import atomic_write
+from cnnslam.geometry import inv_pose, make_pose, rot_x, rot_y, step_motions
 from cnnslam.io.mcap import McapWriter
 from cnnslam.io.trajectory import write_kitti_poses
 from cnnslam.lidar.sensors import get_sensor
@@ -184,12 +183,6 @@ def simulate_log(
     return summary
 
 
-def encoded_paths(out_stem: str | Path) -> tuple[Path, Path]:
-    """Where simulate_encoded puts a sequence: STEM.images.npy and STEM.motion.npy."""
-    p = Path(out_stem)
-    return p.with_name(p.name + ".images.npy"), p.with_name(p.name + ".motion.npy")
-
-
 def simulate_encoded(
     out_stem: str | Path,
     encoder,
@@ -211,7 +204,7 @@ def simulate_encoded(
     caches them (cnnslam.training.datasets), plus STEM.json with the encoder settings. Writing
     the 2 MB point clouds is the slow part of a log; a training set of many short drives skips it.
     """
-    import json
+    from cnnslam.training.datasets import save_encoded  # imports torch: only when asked
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
@@ -222,9 +215,6 @@ def simulate_encoded(
         images[k] = encoder.encode_scan(drive.scan(k))
         if progress is not None:
             progress(k + 1, drive.n_scans)
-    T = drive.T_gt
-    motion = np.concatenate([np.eye(4)[None], inv_pose(T[:-1]) @ T[1:]])
-    img_path, mot_path = encoded_paths(out_stem)
     meta = {
         "encoder": encoder.settings.to_dict(),
         "scans": drive.n_scans,
@@ -236,11 +226,5 @@ def simulate_encoded(
         "start_scan": start_scan,
         "mount_tilt_deg": mount_tilt_deg,
     }
-    for path, a in ((img_path, images), (mot_path, motion)):
-        tmp = path.with_name(f".{path.name}.tmp.npy")
-        np.save(tmp, a)
-        tmp.replace(path)
-    # The sidecar last: its presence marks the sequence complete.
-    with atomic_write(img_path.with_name(Path(out_stem).name + ".json")) as f:
-        json.dump(meta, f, indent=1)
+    save_encoded(out_stem, images, step_motions(drive.T_gt), meta)
     return meta

@@ -20,7 +20,8 @@ import torch
 from torch.utils.data import Dataset
 
 from cnnslam.errors import ConfigError, InputError
-from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log
+from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log, step_motions
+from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import Encoder
 
 log = logging.getLogger(__name__)
@@ -89,7 +90,7 @@ def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Seq
     if len(images) < 2:
         raise InputError(f"{path}: need at least 2 scans, found {len(images)}")
     T = interpolate_poses(gt.stamp_ns, gt.T, np.asarray(stamps, dtype=np.int64))
-    motion = np.concatenate([np.eye(4)[None], inv_pose(T[:-1]) @ T[1:]])
+    motion = step_motions(T)
     Path(cache_dir).mkdir(parents=True, exist_ok=True)
     _save_npy(img_path, np.stack(images))
     _save_npy(mot_path, motion)
@@ -97,14 +98,34 @@ def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Seq
     return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
 
 
+ENCODED_SUFFIX = ".images.npy"
+
+
+def encoded_files(path: str | Path) -> tuple[Path, Path, Path]:
+    """STEM.images.npy, STEM.motion.npy and STEM.json of an encoded sequence, from its stem or
+    its images file (`cnnslam dataset --encoded` writes them, the trainer reads them)."""
+    p = Path(path)
+    stem = p.name[: -len(ENCODED_SUFFIX)] if p.name.endswith(ENCODED_SUFFIX) else p.name
+    return tuple(p.with_name(stem + ext) for ext in (ENCODED_SUFFIX, ".motion.npy", ".json"))
+
+
+def save_encoded(stem: str | Path, images: np.ndarray, motion: np.ndarray, meta: dict) -> None:
+    """Write an encoded sequence; meta must hold "encoder" (its settings). The .json goes last:
+    its presence marks the sequence complete."""
+    img_path, mot_path, meta_path = encoded_files(stem)
+    _save_npy(img_path, images)
+    _save_npy(mot_path, motion)
+    with atomic_write(meta_path) as f:
+        json.dump(meta, f, indent=1)
+
+
 def encoded_settings(images_path: str | Path) -> dict:
     """Encoder settings of a sequence written by `cnnslam dataset --encoded` (its STEM.json)."""
-    p = Path(images_path)
-    meta = p.with_name(p.name[: -len(".images.npy")] + ".json")
+    meta = encoded_files(images_path)[2]
     try:
         return dict(json.loads(meta.read_text())["encoder"])
     except (OSError, ValueError, KeyError, TypeError) as e:
-        raise InputError(f"{meta}: no encoder settings of {p.name} ({e})") from None
+        raise InputError(f"{meta}: no encoder settings of {Path(images_path).name} ({e})") from None
 
 
 def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
@@ -113,11 +134,10 @@ def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
     Its encoder settings must be the training encoder's: a network trained on one layout reads
     nothing sensible from another.
     """
-    p = Path(images_path)
+    p, mot, _ = encoded_files(images_path)
     found = encoded_settings(p)
     if found != encoder.settings.to_dict():
         raise InputError(f"{p}: encoded with {found}, the training encoder is {encoder.settings}")
-    mot = p.with_name(p.name[: -len(".images.npy")] + ".motion.npy")
     images = np.load(p, mmap_mode="r")
     motion = np.load(mot)
     if images.shape[0] != motion.shape[0] or images.shape[1:] != (
@@ -129,7 +149,7 @@ def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
             f"{p}: images {images.shape} and motions {motion.shape} do not match "
             f"[F, 3, {encoder.n_rings}, {encoder.cols}] and [F, 4, 4]"
         )
-    return Sequence(p.name[: -len(".images.npy")], images, motion)
+    return Sequence(p.name[: -len(ENCODED_SUFFIX)], images, motion)
 
 
 def _save_npy(path: Path, a: np.ndarray) -> None:
@@ -315,8 +335,10 @@ __all__ = [
     "Sequence",
     "YawClassDataset",
     "encode_log",
+    "encoded_files",
     "encoded_settings",
     "load_encoded",
+    "save_encoded",
     "log_ring_count",
     "motion_targets",
     "synthetic_sequence",

@@ -33,6 +33,7 @@ from cnnslam.nn.classification import Comparator
 from cnnslam.nn.parts import gaussian_nll
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
+    ENCODED_SUFFIX,
     PairDataset,
     Sequence,
     YawClassDataset,
@@ -185,7 +186,7 @@ def _sequences(
 
 
 def _is_encoded(p: Path) -> bool:
-    return p.name.endswith(".images.npy")
+    return p.name.endswith(ENCODED_SUFFIX)
 
 
 def _expand(root: Path, entries: list[str], what: str) -> list[Path]:
