@@ -51,6 +51,13 @@ def test_comparator_scores_every_candidate_with_shared_weights():
     assert s.shape == (2, 5)
     # A candidate's score does not depend on the other candidates.
     torch.testing.assert_close(net(prev, cands[:, 2:3])[:, 0], s[:, 2])
+    # The split first layer is one convolution of the 6-channel pair [candidate | previous].
+    w, c1 = net.first.weight, net.c1
+    w6 = torch.cat([w[:c1], w[c1:]], dim=1)
+    with torch.no_grad():
+        x = torch.cat([cands[:, 3], prev], dim=1)
+        z = torch.nn.functional.conv2d(x, w6, net.first_bias, stride=(1, 3), padding=(1, 4))
+        torch.testing.assert_close(net.score(net.rest(z))[:, 0], s[:, 3], atol=1e-5, rtol=1e-4)
 
 
 def test_classifier_model_predicts_a_rotation():

@@ -257,3 +257,61 @@ def test_cnn_part_initialised_from_another_n_and_wall_budget_ends_training(tmp_p
     cfg["output"]["dir"] = str(tmp_path / "bad")
     with pytest.raises(ConfigError, match="not this network's"):
         train(cfg)
+
+
+def test_whole_network_initialised_for_fine_tuning_and_other_architectures_rejected(tmp_path):
+    first = train(_cfg(tmp_path, optim={"epochs": 1}))
+    cfg = _cfg(tmp_path, optim={"epochs": 1, "lr": 0.0, "bn_batches": 0})
+    cfg["network"]["dropout"] = 0.0  # holds no weights: still the same network
+    cfg["init_from"] = first["last"]
+    cfg["output"]["dir"] = str(tmp_path / "tuned")
+    s = train(cfg)
+    a = torch.load(first["last"], weights_only=True)["state_dict"]
+    b = torch.load(s["last"], weights_only=True)["state_dict"]
+    for k in ("cnn.first.weight", "head.2.weight"):  # lr 0: every weight as copied
+        torch.testing.assert_close(a[k], b[k])
+    hidden = cfg["network"]["hidden"]
+    cfg["network"]["hidden"] = 2 * hidden
+    cfg["output"]["dir"] = str(tmp_path / "bad")
+    with pytest.raises(ConfigError, match="init_from"):
+        train(cfg)
+    cfg["network"]["hidden"] = hidden
+    cfg["init_cnn_from"] = first["last"]
+    with pytest.raises(ConfigError, match="one of them"):
+        train(cfg)
+
+
+def test_yaw_class_samples_turn_the_current_frame_and_keep_the_label_on_the_match():
+    from cnnslam.geometry import make_pose, rot_z
+    from cnnslam.nn.classification import ClassifierConfig
+    from cnnslam.training.datasets import Sequence, YawClassDataset
+
+    cfg = ClassifierConfig(max_deg=1.5, n_classes=15, cols=1800)
+    step = 2 * np.pi / 1800
+    rng = np.random.default_rng(3)
+    prev = rng.random((3, 4, 1800)).astype(np.float32)
+    m = 2  # true yaw: 2 cones; roll(cur, 2) is prev
+    motion = np.stack([np.eye(4), make_pose(rot_z(m * step), [1.0, 0.0, 0.0])])
+    seq = Sequence("turn", np.stack([prev, np.roll(prev, -m, axis=-1)]), motion)
+    plain = YawClassDataset([seq], cfg.angles_rad())
+    p, c, label = plain[0]
+    assert c.shape[0] == 15 and int(label) == 7 + m
+    assert np.array_equal(c[int(label)].numpy(), prev)
+    aug = YawClassDataset([seq], cfg.angles_rad(), uniform_classes=True, candidates=6, seed=1)
+    labels_seen = set()
+    for _ in range(200):
+        p, c, label = aug[0]
+        assert c.shape[0] == 6
+        match = [k for k in range(6) if np.array_equal(c[k].numpy(), p.numpy())]
+        assert match == [int(label)]  # the label is the one candidate that undoes the turn
+        labels_seen.add(int(label))
+    assert len(labels_seen) >= 4  # the label's place among the candidates varies
+    full = YawClassDataset([seq], cfg.angles_rad(), uniform_classes=True, seed=2)
+    classes = set()
+    for _ in range(300):
+        p, c, label = full[0]
+        assert np.array_equal(c[int(label)].numpy(), p.numpy())
+        classes.add(int(label))
+    assert len(classes) >= 14  # targets spread over the classes, not only the true 9
+    with pytest.raises(ConfigError, match="candidates"):
+        YawClassDataset([seq], cfg.angles_rad(), candidates=1)

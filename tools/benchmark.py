@@ -412,30 +412,38 @@ def run_benchmark(args) -> dict:
 def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> dict:
     """Classifier rotations (Sec. III-C) for each window W, composed with ground-truth
     translations, scored with the KITTI rotation error and the mean per-frame angle error."""
-    from cnnslam.geometry import rotation_angle
+    from cnnslam.geometry import rotation_angle, so3_log
     from cnnslam.io.registry import open_log
     from cnnslam.nn.models import ClassifierRotationModel
 
+    # The networks run once per frame; every window W reads the same probabilities.
+    model = ClassifierRotationModel.load(args.classifier, threads=THREADS)
+    probs: dict[str, list] = {}
+    seconds, frames = 0.0, 0
+    for s, log_path in logs.items():
+        gt, prev, probs[s] = gts[s], None, []
+        for k, scan in enumerate(open_log(log_path)):
+            if k >= len(gt):
+                break
+            t0 = time.perf_counter()
+            if prev is not None:
+                probs[s].append(model.axis_probabilities(prev, scan.xyz, scan.intensity, scan.ring))
+            prev = model.encoder().encode(scan.xyz, scan.intensity, scan.ring)
+            seconds += time.perf_counter() - t0
+            frames += 1
+        log.info("Table II: sequence %s classified (%d frames)", s, len(probs[s]))
     out = {}
     for W in args.windows:
-        model = ClassifierRotationModel.load(args.classifier, window=W, threads=THREADS)
-        kitti, angle_err, seconds, frames = [], [], 0.0, 0
-        for s, log_path in logs.items():
-            gt = gts[s]
-            model.reset()
-            R = []
-            for k, scan in enumerate(open_log(log_path)):
-                if k >= len(gt):
-                    break
-                t0 = time.perf_counter()
-                pred = model.push(scan.xyz, scan.intensity, scan.ring)
-                seconds += time.perf_counter() - t0
-                frames += 1
-                if pred is not None:
-                    R.append(pred[0])
+        kitti, angle_err, yaw_err = [], [], []
+        for s, gt in gts.items():
             rel = [np.linalg.inv(gt[i - 1]) @ gt[i] for i in range(1, len(gt))]
+            R = [model.estimate(p, W)[0] for p in probs[s]]
             angle_err += [
                 np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)
+            ]
+            yaw_err += [
+                np.degrees(abs(so3_log(r)[2] - so3_log(m[:3, :3])[2]))
+                for m, r in zip(rel, R, strict=True)
             ]
             est = compose([m[:3, 3] for m in rel], R)
             kitti.append(kitti_odometry_error(gt, est))
@@ -444,6 +452,7 @@ def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> dict:
             "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
             "t_err_pct": _finite(pooled.t_err_pct),
             "mean_frame_angle_err_deg": float(np.mean(angle_err)) if angle_err else None,
+            "mean_frame_yaw_err_deg": float(np.mean(yaw_err)) if yaw_err else None,
             "ms_per_frame": 1e3 * seconds / max(frames, 1),
         }
     return out
@@ -546,13 +555,15 @@ def markdown(r: dict) -> str:
             "axes without a classifier checkpoint contribute no rotation (angle 0). Classifiers: "
             + ", ".join(f"`{c}`" for c in r.get("classifiers", [])),
             "",
-            "| W | r_err deg/100m | t_err % | mean frame angle err deg | ms/frame |",
-            "|---|---|---|---|---|",
+            "| W | r_err deg/100m | t_err % | mean frame angle err deg "
+            "| mean frame yaw err deg | ms/frame |",
+            "|---|---|---|---|---|---|",
         ]
         for W, row in r["table2"].items():
             L.append(
                 f"| {W} | {_f(row['r_err_deg_100m'], '.3f')} | {_f(row['t_err_pct'])} "
-                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} | {row['ms_per_frame']:.1f} |"
+                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} "
+                f"| {_f(row.get('mean_frame_yaw_err_deg'), '.3f')} | {row['ms_per_frame']:.1f} |"
             )
     else:
         L.append(

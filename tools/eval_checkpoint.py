@@ -1,11 +1,13 @@
 # SPDX-License-Identifier: MIT
-"""A translation checkpoint on the simulated test sequences under the paper's CNN-t protocol.
+"""A regression checkpoint on the simulated test sequences, the other motion from ground truth.
 
     .venv/bin/python tools/eval_checkpoint.py runs/train-t/last.pt [--sequences 08 09 10]
 
-Poses T_n = T_{n-1} [R_gt | t_cnn] scored with the official KITTI metric per sequence and pooled,
-plus the path-length ratio (predicted / true distance: a scale bias shows here first) and the
-per-frame translation error. Quick (cached encodings, a few seconds), for use during training.
+CNN-t (the paper's protocol): poses T_n = T_{n-1} [R_gt | t_cnn], scored with the official KITTI
+metric per sequence and pooled, plus the path-length ratio (predicted / true distance: a scale
+bias shows here first) and the per-frame translation error. CNN-R: T_n = T_{n-1} [R_cnn | t_gt],
+the KITTI rotation error and the per-frame angle error. Quick (cached encodings, a few seconds),
+for use during training.
 """
 
 from __future__ import annotations
@@ -18,10 +20,44 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from benchmark import ROOT, TEST_SEQUENCES, ground_truth, run_cnn_t_gt_rotation  # noqa: E402
+from benchmark import (  # noqa: E402
+    ROOT,
+    TEST_SEQUENCES,
+    compose,
+    encoded,
+    ground_truth,
+    run_cnn_t_gt_rotation,
+    stream,
+)
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.nn.models import TranslationModel  # noqa: E402
+from cnnslam.geometry import rotation_angle  # noqa: E402
+from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
+from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
+
+
+def eval_rotation(args) -> None:
+    model = RotationModel.load(args.checkpoint, threads=args.threads)
+    results = []
+    print(f"{'seq':>4} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} {'yaw err':>8}")
+    for s in args.sequences:
+        log = Path(args.data) / f"{s}.mcap"
+        gt = ground_truth(log, None)
+        R, _ = stream(model, encoded(log, model, Path(args.cache_dir), len(gt)))
+        rel = np.linalg.inv(gt[:-1]) @ gt[1:]
+        est = compose(rel[:, :3, 3], R)
+        k = kitti_odometry_error(gt, est)
+        results.append(k)
+        err = [np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)]
+        yaw = [
+            np.degrees(abs(np.arctan2(r[1, 0], r[0, 0]) - np.arctan2(m[1, 0], m[0, 0])))
+            for m, r in zip(rel, R, strict=True)
+        ]
+        print(f"{s:>4} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} "
+              f"{np.mean(yaw):>8.4f}")  # fmt: skip
+    p = kitti_pooled(results)
+    print(f"pooled r_err {p.r_err_deg_100m:.3f} deg/100m  t_err {p.t_err_pct:.2f} % "
+          f"({p.num_segments} segments)")  # fmt: skip
 
 
 def main() -> None:
@@ -32,6 +68,9 @@ def main() -> None:
     ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"))
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
+    if load_checkpoint(args.checkpoint).net_config.get("kind") == "R":
+        eval_rotation(args)
+        return
     model = TranslationModel.load(args.checkpoint, threads=args.threads)
     results = []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m")

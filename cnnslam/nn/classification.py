@@ -65,19 +65,23 @@ class Comparator(nn.Module):
         # Wide kernel, horizontal stride 3 (Fig. 7); halves [W_cand | W_prev] as in parts.py.
         self.first = nn.Conv2d(N_IN, 2 * c[0], (3, 9), stride=(1, 3), padding=(1, 4), bias=False)
         self.first_bias = nn.Parameter(torch.zeros(c[0]))
-        layers: list[nn.Module] = [nn.ReLU(), nn.MaxPool2d(2)]
+        # Pooling before ReLU: the same values (ReLU is monotonic), ReLU on a quarter of them.
+        layers: list[nn.Module] = [nn.MaxPool2d(2), nn.ReLU()]
         for cin, cout in zip(c[:-1], c[1:], strict=True):
-            layers += [nn.Conv2d(cin, cout, (3, 5), stride=(1, 2), padding=(1, 2)), nn.ReLU()]
-            layers += [nn.MaxPool2d(2)]
+            layers += [nn.Conv2d(cin, cout, (3, 5), stride=(1, 2), padding=(1, 2))]
+            layers += [nn.MaxPool2d(2), nn.ReLU()]
         self.rest = nn.Sequential(*layers, nn.AdaptiveAvgPool2d(1), nn.Flatten())
         self.score = nn.Sequential(nn.Linear(c[-1], 64), nn.ReLU(), nn.Linear(64, 1))
 
     def forward(self, prev: torch.Tensor, cands: torch.Tensor) -> torch.Tensor:
         b, k = cands.shape[:2]
-        p = self.first(prev)[:, self.c1 :]  # once for all candidates
-        q = self.first(cands.flatten(0, 1))[:, : self.c1].unflatten(0, (b, k))
-        pre = q + p[:, None] + self.first_bias[:, None, None]
-        pre = pre.flatten(0, 1).contiguous(memory_format=torch.channels_last)  # faster pooling
+        w, c1 = self.first.weight, self.c1
+        conv = self.first._conv_forward  # each half of the kernel alone: half the work
+        cl = torch.channels_last  # pooling in this layout is ~3x faster; convolutions keep it
+        p = conv(prev.contiguous(memory_format=cl), w[c1:], None)  # once for all candidates
+        p = p + self.first_bias[:, None, None]
+        q = conv(cands.flatten(0, 1).contiguous(memory_format=cl), w[:c1], None)
+        pre = q.unflatten(0, (b, k)).add_(p[:, None]).flatten(0, 1)
         return self.score(self.rest(pre)).view(b, k)
 
 

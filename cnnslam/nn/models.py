@@ -190,20 +190,35 @@ class ClassifierRotationModel:
             c = torch.from_numpy(np.ascontiguousarray(cands, dtype=np.float32))
             return torch.softmax(self.nets[axis](prev[None], c[None])[0], 0).double().numpy()
 
+    def axis_probabilities(
+        self, prev_image: np.ndarray, xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray
+    ) -> dict[str, np.ndarray]:
+        """Class probabilities of every axis with a classifier: M_{n-1} against scan n's points."""
+        out = {}
+        for axis, net in self.nets.items():
+            cands = rotated_encodings(
+                self._encoder, xyz, intensity, ring, axis, net.config.angles_rad()
+            )
+            out[axis] = self.probabilities(axis, prev_image, cands)
+        return out
+
+    def estimate(
+        self, probs: dict[str, np.ndarray], window: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(R (3, 3), cov (3, 3)) from per-axis probabilities with window W (Eqs. 14-15)."""
+        angle = {"x": 0.0, "y": 0.0, "z": 0.0}
+        sigma = dict.fromkeys(angle, self.missing_sigma_rad)
+        for axis, p in probs.items():
+            a = self.nets[axis].config.angles_rad()
+            angle[axis], sigma[axis] = window_estimate(p, a, window or self.window)
+        R = rot_z(angle["z"]) @ rot_y(angle["y"]) @ rot_x(angle["x"])
+        return R, np.diag([sigma["x"] ** 2, sigma["y"] ** 2, sigma["z"] ** 2])
+
     def predict(
         self, prev_image: np.ndarray, xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """M_{n-1} [3, rings, cols] and the points of scan n -> (R (3, 3), cov (3, 3))."""
-        angle = {"x": 0.0, "y": 0.0, "z": 0.0}
-        sigma = dict.fromkeys(angle, self.missing_sigma_rad)
-        for axis, net in self.nets.items():
-            a = net.config.angles_rad()
-            cands = rotated_encodings(self._encoder, xyz, intensity, ring, axis, a)
-            angle[axis], sigma[axis] = window_estimate(
-                self.probabilities(axis, prev_image, cands), a, self.window
-            )
-        R = rot_z(angle["z"]) @ rot_y(angle["y"]) @ rot_x(angle["x"])
-        return R, np.diag([sigma["x"] ** 2, sigma["y"] ** 2, sigma["z"] ** 2])
+        return self.estimate(self.axis_probabilities(prev_image, xyz, intensity, ring))
 
     def push(self, xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray):
         """Next scan's points -> (R, cov) against the previous scan, None for the first one."""

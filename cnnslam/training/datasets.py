@@ -304,17 +304,37 @@ class YawClassDataset(Dataset):
     Candidates are column shifts of the fine matrix M_n, so the class centres must be whole
     cones (e.g. 57 classes over +-5.7 deg at 0.2 deg); roll/pitch classifiers need re-encoding of
     the points for every candidate and are not trained from cached matrices.
+
+    Training options: `uniform_classes` turns M_n by a whole number of cones so that the target
+    class is drawn uniformly (a column shift is an exact turn about the vertical axis, the yaw
+    changes by the same angle; the real yaws of a drive are mostly near 0); `candidates` scores
+    only K of the classes per sample: the true one, its two neighbours on each side (they shape
+    the window estimate of Eqs. 14-15) and random others. Gamma scores every candidate alone, so
+    the softmax over a subset trains the same scores at K / n_classes of the cost.
     """
 
-    def __init__(self, sequences: list[Sequence], angles_rad: np.ndarray) -> None:
+    def __init__(
+        self,
+        sequences: list[Sequence],
+        angles_rad: np.ndarray,
+        uniform_classes: bool = False,
+        candidates: int | None = None,
+        seed: int = 0,
+    ) -> None:
         self.seqs = sequences
         cols = sequences[0].images.shape[-1] if sequences else 1800
         step = 2 * np.pi / cols
         shifts = angles_rad / step
         if not np.allclose(shifts, np.round(shifts), atol=1e-6):
             raise ConfigError("yaw classes must sit on whole cones of the encoding (odd count)")
+        if candidates is not None and not 2 <= candidates <= len(angles_rad):
+            raise ConfigError(f"classifier candidates must be in 2..{len(angles_rad)}")
+        self.step = step
         self.shifts = np.round(shifts).astype(int)
         self.angles = angles_rad
+        self.uniform = uniform_classes
+        self.candidates = candidates
+        self.rng = np.random.default_rng(seed)
         self.yaw = [np.array([so3_log(m[:3, :3])[2] for m in s.motion]) for s in sequences]
         self.index = [(i, f) for i, s in enumerate(sequences) for f in range(1, len(s))]
 
@@ -325,9 +345,21 @@ class YawClassDataset(Dataset):
         i, f = self.index[k]
         prev = np.array(self.seqs[i].images[f - 1], dtype=np.float32)
         cur = np.array(self.seqs[i].images[f], dtype=np.float32)
-        cands = np.stack([np.roll(cur, s, axis=-1) for s in self.shifts])
-        c = int(np.argmin(np.abs(self.angles - self.yaw[i][f])))
-        return torch.from_numpy(prev), torch.from_numpy(cands), torch.tensor(c)
+        yaw = self.yaw[i][f]
+        c = int(np.argmin(np.abs(self.angles - yaw)))
+        if self.uniform:
+            # M_n turned by -d cones: the same returns seen from a sensor turned by +d cones.
+            d = int(self.shifts[int(self.rng.integers(len(self.shifts)))] - self.shifts[c])
+            cur = np.roll(cur, -d, axis=-1)
+            c = int(np.argmin(np.abs(self.angles - (yaw + d * self.step))))
+        classes = np.arange(len(self.shifts))
+        if self.candidates is not None:
+            near = classes[max(c - 2, 0) : c + 3]
+            rest = self.rng.permutation(np.setdiff1d(classes, near))
+            classes = np.sort(np.r_[near, rest][: self.candidates])
+        cands = np.stack([np.roll(cur, s, axis=-1) for s in self.shifts[classes]])
+        label = int(np.searchsorted(classes, c))
+        return torch.from_numpy(prev), torch.from_numpy(cands), torch.tensor(label)
 
 
 __all__ = [

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import logging
 import math
 import random
@@ -29,7 +30,7 @@ from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import Encoder
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
-from cnnslam.nn.classification import Comparator
+from cnnslam.nn.classification import Comparator, window_estimate
 from cnnslam.nn.parts import gaussian_nll
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
@@ -87,6 +88,10 @@ class DataSection(_Section):
     augment_yaw_deg: float = 0.0  # random column shift of every sample, up to this many degrees
     augment_max_stride: int = 1  # pairs (n - s, n) with s drawn in 1..this: s times the motion
     augment_reverse_prob: float = 0.0  # share of pairs swapped in time (inverse motion; N = 1)
+    # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
+    # the current frame, and the candidates scored per training sample (None: all classes).
+    classifier_uniform_classes: bool = False
+    classifier_candidates: int | None = None
 
 
 class OptimSection(_Section):
@@ -122,6 +127,9 @@ class TrainConfig(_Section):
     # A checkpoint whose CNN part (the shared convolutions, Sec. III-B) starts this network; the
     # fully connected head starts fresh (its size depends on N).
     init_cnn_from: str | None = None
+    # A checkpoint of this same architecture whose whole network starts this run (fine-tuning a
+    # shipped model; the optimiser and schedule start fresh).
+    init_from: str | None = None
     threads: int = 2  # torch threads per process
     device: str = "cpu"
 
@@ -259,8 +267,13 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
     opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
     out = Path(cfg.output.dir)
-    if cfg.init_cnn_from and not (cfg.output.resume and (out / "last.pt").is_file()):
+    fresh = not (cfg.output.resume and (out / "last.pt").is_file())
+    if cfg.init_from and cfg.init_cnn_from:
+        raise ConfigError("init_from and init_cnn_from: give one of them")
+    if cfg.init_cnn_from and fresh:
         _init_cnn(net, cfg.init_cnn_from)
+    if cfg.init_from and fresh:
+        _init_all(net, cfg.init_from)
     start, best, history = _resume(cfg, net, opt, out)
     t_begin = time.perf_counter()
     model = net
@@ -337,12 +350,32 @@ def _init_cnn(net, path: str) -> None:
     log.info("CNN part initialised from %s", path)
 
 
+def _init_all(net, path: str) -> None:
+    """Every weight of checkpoint `path` (the same architecture) into net."""
+    ckpt = load_checkpoint(path)
+
+    def arch(d: dict) -> dict:
+        return {k: v for k, v in d.items() if k != "dropout"}  # dropout holds no weights
+
+    if arch(ckpt.net_config) != arch(json.loads(json.dumps(net.config.to_dict()))):
+        raise ConfigError(
+            f"init_from {path}: its network {ckpt.net_config} is not this config's "
+            f"{net.config.to_dict()}"
+        )
+    own = net.state_dict()
+    load_weights(net, {k: v.to(own[k].dtype) for k, v in ckpt.state_dict.items()}, path)
+    log.info("network initialised from %s", path)
+
+
 def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
     if isinstance(net, Comparator):
         if net.config.axis != "z":
             raise ConfigError("only the yaw (z) classifier trains from cached matrices")
-        a = net.config.angles_rad()
-        return YawClassDataset(train_seqs, a), YawClassDataset(val_seqs, a)
+        a, d = net.config.angles_rad(), cfg.data
+        tr = YawClassDataset(
+            train_seqs, a, d.classifier_uniform_classes, d.classifier_candidates, seed=cfg.seed
+        )
+        return tr, YawClassDataset(val_seqs, a)
     scale = net.output_scale().numpy()
     n, kind = net.config.n_previous, net.config.kind
     tr = PairDataset(
@@ -448,6 +481,10 @@ def _validate(cfg, net, ds, classifier, info) -> dict:
             logits = net(prev, cands)
             losses.append(float(torch.nn.functional.cross_entropy(logits, cls)) * len(cls))
             hits += int((logits.argmax(1) == cls).sum())
+            a = net.config.angles_rad()
+            probs = torch.softmax(logits.float(), 1).cpu().numpy()
+            for p, c in zip(probs, cls.tolist(), strict=True):
+                errs.append(abs(window_estimate(p, a, 3)[0] - a[c]))
             continue
         x, y = (b.to(info.device) for b in batch)
         mean, log_var = net(x)
@@ -458,6 +495,8 @@ def _validate(cfg, net, ds, classifier, info) -> dict:
     row = {"val_loss": sum(losses) / len(ds)}
     if classifier:
         row["val_accuracy"] = hits / len(ds)
+        # W = 3 estimate against the true class centre (the quantisation itself is not counted).
+        row["val_yaw_err_deg"] = float(np.degrees(np.mean(errs)))
         return row
     e, s = np.concatenate(errs), np.concatenate(sig)
     kind = net.config.kind

@@ -1,6 +1,8 @@
 # CNN-R (paper Sec. III-B): rotation of frame n in frame n-1 regressed as a rotation vector
-# (learned in degrees), for logs without an IMU. Same drives and test logs as default.yaml.
+# (learned in degrees), for logs without an IMU. Same drives and test logs as default.yaml; the
+# CNN part starts from the shipped CNN-t's (the same convolutions read both motions).
 #   cnnslam train configs/train/rotation.yaml
+#   python tools/export_model.py runs/train-r/last.pt cnnslam/weights/cnn_r.pt --half
 network:
   kind: R
   n_previous: 1
@@ -20,7 +22,7 @@ data:
   cache_dir: data/cache
   augment_yaw_deg: 5.0      # random column shift up to +-5 deg (targets turn with it)
 optim:
-  epochs: 4
+  epochs: 3
   batch_size: 32
   lr: 0.002
   lr_schedule: cosine
@@ -32,5 +34,6 @@ output:
   dir: runs/train-r
   progress: true
 seed: 0
+init_cnn_from: cnnslam/weights/cnn_t.pt
 threads: 2
 device: cpu
