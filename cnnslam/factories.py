@@ -15,7 +15,7 @@ from cnnslam.types import GroundTruth, ImuSamples, Scan
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
 # CNN-t (paper Sec. III-B) for every log; the rotation of a CNN-Rt for logs without IMU.
 SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_t.pt"
-SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_rt.pt"
+SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_r.pt"
 
 
 def _checkpoint(path: str | None, shipped: Path, what: str) -> Path:

@@ -18,7 +18,7 @@ pytestmark = pytest.mark.skipif(not SHIPPED.is_file(), reason=f"{SHIPPED} not pr
 
 
 def test_shipped_checkpoints_load_without_pickled_objects():
-    for path, kinds in ((SHIPPED, ("t", "Rt")), (factories.SHIPPED_ROTATION, ("R", "Rt"))):
+    for path, kinds in ((SHIPPED, ("t", "Rt")), (factories.SHIPPED_ROTATION, ("R",))):
         blob = torch.load(path, map_location="cpu", weights_only=True)
         assert "optimizer" not in blob  # stripped for shipping
         ckpt = load_checkpoint(path)
@@ -58,15 +58,33 @@ def test_shipped_model_reads_the_speed_of_a_simulated_drive(step_m):
     assert abs(np.mean(pred) / step_m - 1.0) < 0.25, pred
 
 
-def test_shipped_rotation_model_gives_a_rotation_and_covariance():
+@pytest.mark.parametrize("yaw_deg", [-2.0, 1.0])
+def test_shipped_rotation_model_reads_the_turn_of_a_simulated_drive(yaw_deg):
+    """Known answer: an urban drive at 1 m a sweep turning right by 2 or left by 1 deg a sweep
+    (20 / 10 deg/s; a world seed no training drive used); the shipped CNN-R must find the yaw to
+    within 25 %, with a proper rotation and covariance. The first session's CNN-Rt reads
+    -1.6 deg for a -3 deg turn."""
+    from cnnslam.geometry import make_pose, rot_z, so3_log
+    from cnnslam.lidar.sensors import get_sensor
+    from cnnslam.simulation.lidar import LidarSimulator
+    from cnnslam.simulation.motion import Trajectory
+    from cnnslam.simulation.world import World
+
+    T = [make_pose(t=[0.0, 0.0, 1.73])]
+    for _ in range(39):
+        T.append(T[-1] @ make_pose(rot_z(np.radians(yaw_deg)), [1.0, 0.0, 0.0]))
+    traj = Trajectory(np.stack(T), 0.1)
+    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=434343))
     r_model = RotationModel.load(factories.SHIPPED_ROTATION, threads=1)
+    enc = r_model.encoder()
     rng = np.random.default_rng(0)
-    frames = (
-        rng.normal(0, 0.1, (2, 3, 64, 360)).astype(np.float32)
-        + np.array([-0.4, 2.4, 0.3], np.float32)[None, :, None, None]
-    )
-    R, R_cov = r_model.predict(frames)
-    assert np.allclose(R @ R.T, np.eye(3), atol=1e-6) and np.all(np.diag(R_cov) > 0)
+    yaws = []
+    for t0 in (1.0, 2.0, 3.0):
+        pair = np.stack([enc.encode_scan(lidar.scan(traj, t, 0, rng)) for t in (t0, t0 + 0.1)])
+        R, R_cov = r_model.predict(pair)
+        assert np.allclose(R @ R.T, np.eye(3), atol=1e-6) and np.all(np.diag(R_cov) > 0)
+        yaws.append(np.degrees(so3_log(R)[2]))
+    assert abs(np.mean(yaws) / yaw_deg - 1.0) < 0.25, yaws
 
 
 def test_demo_runs_end_to_end(tmp_path):

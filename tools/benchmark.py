@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from cnnslam.evaluation import ate, kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.geometry import make_pose  # noqa: E402
+from cnnslam.geometry import make_pose, rot_x, rot_y, rot_z  # noqa: E402
 from cnnslam.io.atomic import atomic_write  # noqa: E402
 from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses  # noqa: E402
 
@@ -55,6 +55,7 @@ ROWS = {
     "c": "CNN-R rotation + CNN-t translation (no IMU)",
     "d": "KISS-ICP",
     "e": "small_gicp frame-to-frame GICP",
+    "f": "classifier yaw (W = 3) + CNN-R roll, pitch + CNN-t translation (no IMU)",
 }
 
 
@@ -157,6 +158,23 @@ def run_cnn_r_t(log: Path, t_model, r_model, n: int, cache_dir: Path) -> Run:
     t, t_s = stream(t_model, t_img)
     R, r_s = stream(r_model, r_img)
     return Run(compose(t, R), t_s + r_s, "both CNN forwards on cached encodings")
+
+
+def run_classifier_r_t(log: Path, t_model, r_model, classified, n: int, cache_dir: Path) -> Run:
+    """(f) yaw from the classifier (W = 3), roll and pitch from CNN-R, translation from CNN-t."""
+    model, probs, cls_s = classified
+    t_img = encoded(log, t_model, cache_dir, n)
+    r_img = t_img if r_model.settings == t_model.settings else encoded(log, r_model, cache_dir, n)
+    t, t_s = stream(t_model, t_img)
+    R_cnn, r_s = stream(r_model, r_img)
+    R = []
+    for p, rc in zip(probs, R_cnn, strict=True):
+        rz = model.estimate(p, 3)[0]  # yaw only: the other axes have no classifier
+        yaw = np.arctan2(rz[1, 0], rz[0, 0])
+        pitch = np.arcsin(-np.clip(rc[2, 0], -1.0, 1.0))  # R = Rz(yaw) Ry(pitch) Rx(roll)
+        roll = np.arctan2(rc[2, 1], rc[2, 2])
+        R.append(rot_z(yaw) @ rot_y(pitch) @ rot_x(roll))
+    return Run(compose(t, R), t_s + r_s + cls_s, "all three networks, classifier on raw scans")
 
 
 def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None) -> Run:
@@ -351,8 +369,9 @@ def run_benchmark(args) -> dict:
         report["table1"][str(N)] = row
 
     # Table II: the classifier's window W, only with classifier checkpoints.
+    classified: dict = {}
     if args.classifier:
-        report["table2"] = table2(args, logs, gts)
+        report["table2"], classified = table2(args, logs, gts)
         report["classifiers"] = list(args.classifier)
 
     # Table III: every method on every test sequence, then pooled.
@@ -367,6 +386,10 @@ def run_benchmark(args) -> dict:
         if not args.no_peers:
             runs["d"][s] = run_peer("kiss-icp", log_path, n)
             runs["e"][s] = run_peer("small-gicp", log_path, n)
+        if classified and r_model is not None:
+            runs["f"][s] = run_classifier_r_t(
+                log_path, t_model, r_model, classified[s], len(gt), Path(args.cache_dir)
+            )
     for key, per_seq in runs.items():
         if not per_seq:
             report["table3"][key] = {"method": ROWS[key], "available": False}
@@ -409,9 +432,10 @@ def run_benchmark(args) -> dict:
     return report
 
 
-def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> dict:
+def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> tuple[dict, dict]:
     """Classifier rotations (Sec. III-C) for each window W, composed with ground-truth
-    translations, scored with the KITTI rotation error and the mean per-frame angle error."""
+    translations, scored with the KITTI rotation error and the mean per-frame angle error.
+    Also returns, per sequence, the model, its per-frame probabilities and seconds (row f)."""
     from cnnslam.geometry import rotation_angle, so3_log
     from cnnslam.io.registry import open_log
     from cnnslam.nn.models import ClassifierRotationModel
@@ -455,7 +479,8 @@ def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> dict:
             "mean_frame_yaw_err_deg": float(np.mean(yaw_err)) if yaw_err else None,
             "ms_per_frame": 1e3 * seconds / max(frames, 1),
         }
-    return out
+    per_frame_s = seconds / max(frames, 1)
+    return out, {s: (model, probs[s], per_frame_s * (len(probs[s]) + 1)) for s in logs}
 
 
 def plot(path: Path, gt: np.ndarray, est: np.ndarray, title: str) -> None:
@@ -591,7 +616,9 @@ def markdown(r: dict) -> str:
         ]
         for key, e in r["table3"].items():
             if not e["available"]:
-                why = "no rotation model given" if key == "c" else "peers skipped"
+                why = {"c": "no rotation model given", "f": "no classifier given"}.get(
+                    key, "peers skipped"
+                )
                 L.append(f"| ({key}) {e['method']} | not run ({why}) | | | |")
                 continue
             q = e["pooled"] if c == "pooled" else e["per_sequence"][c]

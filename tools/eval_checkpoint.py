@@ -68,8 +68,10 @@ def main() -> None:
     ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"))
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
-    if load_checkpoint(args.checkpoint).net_config.get("kind") == "R":
+    kind = load_checkpoint(args.checkpoint).net_config.get("kind", "t")
+    if "R" in kind:
         eval_rotation(args)
+    if "t" not in kind:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads)
     results = []
