@@ -39,6 +39,8 @@ log = logging.getLogger("benchmark")
 
 ROOT = Path(__file__).resolve().parent.parent
 TEST_SEQUENCES = ("08", "09", "10")
+# The yaw classifier of Table II (configs/train/rotation_classifier.yaml), kept with the report.
+SHIPPED_CLASSIFIER = ROOT / "benchmarks" / "models" / "yaw_classifier.pt"
 TABLE1_N = (1, 2, 3, 5, 7)
 QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m
 THREADS = 2
@@ -708,8 +710,9 @@ def main() -> None:
     ap.add_argument(
         "--classifier",
         nargs="*",
-        default=[],
-        help="classifier checkpoints (one per axis) for Table II",
+        default=None,
+        help=f"classifier checkpoints (one per axis) for Table II and row (f) (default: "
+        f"{SHIPPED_CLASSIFIER.relative_to(ROOT)} if present; none: skip them)",
     )
     ap.add_argument("--windows", type=int, nargs="+", default=[1, 3, 5], help="Table II windows W")
     ap.add_argument("--repeats", type=int, default=None, help="timed runs per Table I figure")
@@ -724,6 +727,8 @@ def main() -> None:
     args.model = args.model or str(SHIPPED_TRANSLATION)
     if not Path(args.model).is_file():
         raise SystemExit(f"{args.model}: no translation model; pass --model CKPT")
+    if args.classifier is None:
+        args.classifier = [str(SHIPPED_CLASSIFIER)] if SHIPPED_CLASSIFIER.is_file() else []
     if args.rotation_model is None and SHIPPED_ROTATION.is_file():
         args.rotation_model = str(SHIPPED_ROTATION)
     report = run_benchmark(args)
