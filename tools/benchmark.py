@@ -31,7 +31,13 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from cnnslam.evaluation import ate, kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.geometry import make_pose, rot_x, rot_y, rot_z  # noqa: E402
+from cnnslam.geometry import (  # noqa: E402
+    make_pose,
+    matrix_to_rpy,
+    rotation_angle,
+    rpy_to_matrix,
+    step_motions,
+)
 from cnnslam.io.atomic import atomic_write  # noqa: E402
 from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses  # noqa: E402
 
@@ -153,30 +159,42 @@ def run_cnn_t_gt_rotation(log: Path, model, gt: np.ndarray, cache_dir: Path) -> 
     return Run(compose(t, R_gt), seconds, "CNN forward on cached encodings")
 
 
-def run_cnn_r_t(log: Path, t_model, r_model, n: int, cache_dir: Path) -> Run:
-    """(c) rotation from CNN-R, translation from CNN-t, no IMU."""
+def cnn_streams(log: Path, t_model, r_model, n: int, cache_dir: Path) -> tuple[list, list, float]:
+    """CNN-t translations and CNN-R rotations of every frame, and the seconds of both forwards."""
     t_img = encoded(log, t_model, cache_dir, n)
     r_img = t_img if r_model.settings == t_model.settings else encoded(log, r_model, cache_dir, n)
     t, t_s = stream(t_model, t_img)
     R, r_s = stream(r_model, r_img)
-    return Run(compose(t, R), t_s + r_s, "both CNN forwards on cached encodings")
+    return t, R, t_s + r_s
 
 
-def run_classifier_r_t(log: Path, t_model, r_model, classified, n: int, cache_dir: Path) -> Run:
+def run_cnn_r_t(streams: tuple[list, list, float]) -> Run:
+    """(c) rotation from CNN-R, translation from CNN-t, no IMU."""
+    t, R, seconds = streams
+    return Run(compose(t, R), seconds, "both CNN forwards on cached encodings")
+
+
+def run_classifier_r_t(streams: tuple[list, list, float], classified) -> Run:
     """(f) yaw from the classifier (W = 3), roll and pitch from CNN-R, translation from CNN-t."""
+    t, R_cnn, seconds = streams
     model, probs, cls_s = classified
-    t_img = encoded(log, t_model, cache_dir, n)
-    r_img = t_img if r_model.settings == t_model.settings else encoded(log, r_model, cache_dir, n)
-    t, t_s = stream(t_model, t_img)
-    R_cnn, r_s = stream(r_model, r_img)
     R = []
     for p, rc in zip(probs, R_cnn, strict=True):
-        rz = model.estimate(p, 3)[0]  # yaw only: the other axes have no classifier
-        yaw = np.arctan2(rz[1, 0], rz[0, 0])
-        pitch = np.arcsin(-np.clip(rc[2, 0], -1.0, 1.0))  # R = Rz(yaw) Ry(pitch) Rx(roll)
-        roll = np.arctan2(rc[2, 1], rc[2, 2])
-        R.append(rot_z(yaw) @ rot_y(pitch) @ rot_x(roll))
-    return Run(compose(t, R), t_s + r_s + cls_s, "all three networks, classifier on raw scans")
+        yaw = matrix_to_rpy(model.estimate(p, 3)[0])[2]  # yaw only: no roll/pitch classifier
+        roll, pitch, _ = matrix_to_rpy(rc)
+        R.append(rpy_to_matrix(roll, pitch, yaw))
+    return Run(compose(t, R), seconds + cls_s, "all three networks, classifier on raw scans")
+
+
+def frame_rotation_errors(rel: np.ndarray, R: list) -> tuple[np.ndarray, np.ndarray]:
+    """Per-frame errors (deg) of estimated rotations R against true motions rel (F, 4, 4):
+    the whole angle and the yaw alone."""
+    angle = [np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)]
+    yaw = [
+        np.degrees(abs(matrix_to_rpy(r)[2] - matrix_to_rpy(m[:3, :3])[2]))
+        for m, r in zip(rel, R, strict=True)
+    ]
+    return np.array(angle), np.array(yaw)
 
 
 def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None) -> Run:
@@ -383,15 +401,15 @@ def run_benchmark(args) -> dict:
         log.info("Table III: sequence %s (%d scans)", s, len(gt))
         runs["a"][s] = cnn_t_run(args.model, t_model, s)
         runs["b"][s] = run_mapper(log_path, args.model, args.rotation_model, n)
+        streams = None
         if r_model is not None:
-            runs["c"][s] = run_cnn_r_t(log_path, t_model, r_model, len(gt), Path(args.cache_dir))
+            streams = cnn_streams(log_path, t_model, r_model, len(gt), Path(args.cache_dir))
+            runs["c"][s] = run_cnn_r_t(streams)
         if not args.no_peers:
             runs["d"][s] = run_peer("kiss-icp", log_path, n)
             runs["e"][s] = run_peer("small-gicp", log_path, n)
-        if classified and r_model is not None:
-            runs["f"][s] = run_classifier_r_t(
-                log_path, t_model, r_model, classified[s], len(gt), Path(args.cache_dir)
-            )
+        if classified and streams is not None:
+            runs["f"][s] = run_classifier_r_t(streams, classified[s])
     for key, per_seq in runs.items():
         if not per_seq:
             report["table3"][key] = {"method": ROWS[key], "available": False}
@@ -438,16 +456,15 @@ def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> tuple[dic
     """Classifier rotations (Sec. III-C) for each window W, composed with ground-truth
     translations, scored with the KITTI rotation error and the mean per-frame angle error.
     Also returns, per sequence, the model, its per-frame probabilities and seconds (row f)."""
-    from cnnslam.geometry import rotation_angle, so3_log
     from cnnslam.io.registry import open_log
     from cnnslam.nn.models import ClassifierRotationModel
 
     # The networks run once per frame; every window W reads the same probabilities.
     model = ClassifierRotationModel.load(args.classifier, threads=THREADS)
     probs: dict[str, list] = {}
-    seconds, frames = 0.0, 0
+    seconds: dict[str, float] = {}
     for s, log_path in logs.items():
-        gt, prev, probs[s] = gts[s], None, []
+        gt, prev, probs[s], seconds[s] = gts[s], None, [], 0.0
         for k, scan in enumerate(open_log(log_path)):
             if k >= len(gt):
                 break
@@ -455,34 +472,29 @@ def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> tuple[dic
             if prev is not None:
                 probs[s].append(model.axis_probabilities(prev, scan.xyz, scan.intensity, scan.ring))
             prev = model.encoder().encode(scan.xyz, scan.intensity, scan.ring)
-            seconds += time.perf_counter() - t0
-            frames += 1
+            seconds[s] += time.perf_counter() - t0
         log.info("Table II: sequence %s classified (%d frames)", s, len(probs[s]))
+    frames = sum(len(g) for g in gts.values())
     out = {}
     for W in args.windows:
         kitti, angle_err, yaw_err = [], [], []
         for s, gt in gts.items():
-            rel = [np.linalg.inv(gt[i - 1]) @ gt[i] for i in range(1, len(gt))]
+            rel = step_motions(gt)[1:]
             R = [model.estimate(p, W)[0] for p in probs[s]]
-            angle_err += [
-                np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)
-            ]
-            yaw_err += [
-                np.degrees(abs(so3_log(r)[2] - so3_log(m[:3, :3])[2]))
-                for m, r in zip(rel, R, strict=True)
-            ]
-            est = compose([m[:3, 3] for m in rel], R)
-            kitti.append(kitti_odometry_error(gt, est))
+            angle, yaw = frame_rotation_errors(rel, R)
+            angle_err.append(angle)
+            yaw_err.append(yaw)
+            kitti.append(kitti_odometry_error(gt, compose(rel[:, :3, 3], R)))
         pooled = kitti_pooled(kitti)
+        angle_err, yaw_err = np.concatenate(angle_err), np.concatenate(yaw_err)
         out[str(W)] = {
             "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
             "t_err_pct": _finite(pooled.t_err_pct),
-            "mean_frame_angle_err_deg": float(np.mean(angle_err)) if angle_err else None,
-            "mean_frame_yaw_err_deg": float(np.mean(yaw_err)) if yaw_err else None,
-            "ms_per_frame": 1e3 * seconds / max(frames, 1),
+            "mean_frame_angle_err_deg": float(angle_err.mean()) if angle_err.size else None,
+            "mean_frame_yaw_err_deg": float(yaw_err.mean()) if yaw_err.size else None,
+            "ms_per_frame": 1e3 * sum(seconds.values()) / max(frames, 1),
         }
-    per_frame_s = seconds / max(frames, 1)
-    return out, {s: (model, probs[s], per_frame_s * (len(probs[s]) + 1)) for s in logs}
+    return out, {s: (model, probs[s], seconds[s]) for s in logs}
 
 
 def plot(path: Path, gt: np.ndarray, est: np.ndarray, title: str) -> None:

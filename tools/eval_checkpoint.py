@@ -25,13 +25,14 @@ from benchmark import (  # noqa: E402
     TEST_SEQUENCES,
     compose,
     encoded,
+    frame_rotation_errors,
     ground_truth,
     run_cnn_t_gt_rotation,
     stream,
 )
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.geometry import rotation_angle  # noqa: E402
+from cnnslam.geometry import step_motions  # noqa: E402
 from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 
@@ -44,15 +45,10 @@ def eval_rotation(args) -> None:
         log = Path(args.data) / f"{s}.mcap"
         gt = ground_truth(log, None)
         R, _ = stream(model, encoded(log, model, Path(args.cache_dir), len(gt)))
-        rel = np.linalg.inv(gt[:-1]) @ gt[1:]
-        est = compose(rel[:, :3, 3], R)
-        k = kitti_odometry_error(gt, est)
+        rel = step_motions(gt)[1:]
+        k = kitti_odometry_error(gt, compose(rel[:, :3, 3], R))
         results.append(k)
-        err = [np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)]
-        yaw = [
-            np.degrees(abs(np.arctan2(r[1, 0], r[0, 0]) - np.arctan2(m[1, 0], m[0, 0])))
-            for m, r in zip(rel, R, strict=True)
-        ]
+        err, yaw = frame_rotation_errors(rel, R)
         print(f"{s:>4} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} "
               f"{np.mean(yaw):>8.4f}")  # fmt: skip
     p = kitti_pooled(results)
