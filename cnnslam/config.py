@@ -42,6 +42,9 @@ class ModelConfig(_Section):
     # torch intra-op threads on the CPU; 1 is fastest end to end: the reader and the map keeper
     # threads use the other core (tools/bench_pipeline.py: 18.0 scans/s with 1, 16.5 with 2)
     threads: int = 1
+    # Each estimate the mean of the networks on the scans and on their mirror image (y -> -y):
+    # twice the CNN time for less scene-dependent error (weights README)
+    mirror_average: bool = False
 
 
 class ImuConfig(_Section):

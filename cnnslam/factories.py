@@ -34,7 +34,9 @@ def translation_model(cfg: ModelConfig):
     from cnnslam.nn.models import TranslationModel
 
     return TranslationModel.load(
-        _checkpoint(cfg.checkpoint, SHIPPED_TRANSLATION, "translation"), threads=cfg.threads
+        _checkpoint(cfg.checkpoint, SHIPPED_TRANSLATION, "translation"),
+        threads=cfg.threads,
+        mirror=cfg.mirror_average,
     )
 
 
@@ -43,7 +45,9 @@ def rotation_model(cfg: ModelConfig):
     from cnnslam.nn.models import RotationModel
 
     return RotationModel.load(
-        _checkpoint(cfg.rotation_checkpoint, SHIPPED_ROTATION, "rotation"), threads=cfg.threads
+        _checkpoint(cfg.rotation_checkpoint, SHIPPED_ROTATION, "rotation"),
+        threads=cfg.threads,
+        mirror=cfg.mirror_average,
     )
 
 

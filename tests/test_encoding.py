@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from cnnslam.geometry import rot_z
-from cnnslam.lidar.encoding import Encoder, fill_rows, rotated_encodings
+from cnnslam.lidar.encoding import (
+    MIRROR_SIGN,
+    Encoder,
+    fill_rows,
+    mirror_columns,
+    rotated_encodings,
+)
 from cnnslam.types import Scan
 
 
@@ -112,3 +118,29 @@ def _timed(enc, scan):
     t = time.perf_counter()
     enc.encode_scan(scan)
     return time.perf_counter() - t
+
+
+def test_mirror_columns_is_the_encoding_of_the_reflected_scan():
+    enc = Encoder(4)
+    rng = np.random.default_rng(5)
+    # Points inside their cones (away from the edges, where float rounding may pick either).
+    az = rng.integers(-180, 180, 3000) + rng.uniform(0.1, 0.9, 3000)
+    xyz = np.array(
+        [
+            _point(a, d, z)
+            for a, d, z in zip(az, rng.uniform(2, 40, 3000), rng.uniform(-2, 3, 3000), strict=True)
+        ]
+    )
+    inten, ring = rng.random(3000), rng.integers(0, 4, 3000)
+    m = enc.encode(xyz, inten, ring)
+    reflected = enc.encode(xyz * [1.0, -1.0, 1.0], inten, ring)
+    # Equal but for float rounding of the interpolation weights (w against 1 - w).
+    np.testing.assert_allclose(mirror_columns(m), reflected, atol=1e-5)
+    # Hand-computed: azimuth +30.5 deg is cone 210, its mirror -30.5 deg cone 149 = 359 - 210.
+    one = enc.encode(np.array([_point(30.5, 10.0, 1.0)]), np.array([0.5]), np.array([0]))
+    assert mirror_columns(one)[1, 0, 149] == one[1, 0, 210] == np.float32(np.log(10.0))
+    # The motion in the mirror: t -> M t, R -> M R M; M R M's rotation vector is MIRROR_SIGN * w.
+    from cnnslam.geometry import so3_exp, so3_log
+
+    M, w = np.diag([1.0, -1.0, 1.0]), np.array([0.1, -0.2, 0.3])
+    np.testing.assert_allclose(so3_log(M @ so3_exp(w) @ M), MIRROR_SIGN[3:] * w, atol=1e-12)

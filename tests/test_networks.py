@@ -69,6 +69,36 @@ def test_streaming_matches_predict_and_pair_order():
         model.predict(frames[:2])
 
 
+@pytest.mark.parametrize("kind,cls", [("t", TranslationModel), ("Rt", RotationModel)])
+def test_mirror_average_is_the_mean_of_both_views_and_mirror_equivariant(kind, cls):
+    from cnnslam.geometry import so3_log
+
+    plain, mirrored = _model(kind, 2, cls), _model(kind, 2, cls)
+    mirrored.mirror = True
+    rng = np.random.default_rng(2)
+    frames = rng.normal(size=(5, 3, 16, 360)).astype(np.float32)
+    flipped = np.ascontiguousarray(frames[..., ::-1])
+
+    def vec(out):  # translation, or the rotation vector of a rotation
+        return out if out.shape == (3,) else so3_log(out)
+
+    sign = np.array([1.0, -1.0, 1.0]) if cls is TranslationModel else np.array([-1.0, 1.0, -1.0])
+    a, va = plain.predict(frames[:3])
+    b, vb = plain.predict(flipped[:3])
+    m, vm = mirrored.predict(frames[:3])
+    assert not np.allclose(vec(a), sign * vec(b), atol=1e-4)  # a random net is not symmetric
+    if cls is TranslationModel:  # the mean of the two views, with its variances' mean
+        np.testing.assert_allclose(m, (a + sign * b) / 2, rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose(vm, (va + vb) / 2, rtol=1e-4)
+    # The averaged estimate of the mirrored frames is the mirror of the estimate.
+    np.testing.assert_allclose(
+        vec(mirrored.predict(flipped[:3])[0]), sign * vec(m), rtol=1e-4, atol=1e-6
+    )
+    # Streaming shares the first layer of both views and agrees with predict.
+    outs = [mirrored.push(f) for f in frames]
+    np.testing.assert_allclose(vec(outs[4][0]), vec(mirrored.predict(frames[2:5])[0]), atol=1e-5)
+
+
 def test_rotation_model_returns_a_rotation_from_rt_net():
     model = _model("Rt", 1, RotationModel)
     R, cov = model.predict(np.zeros((2, 3, 16, 360), np.float32))

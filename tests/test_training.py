@@ -157,6 +157,26 @@ def test_stride_and_reverse_augmentation_targets():
     assert len(seen) == 6  # every stride, both directions
 
 
+def test_mirror_augmentation_reflects_frames_and_motion():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(6, enc, seed=4)
+    plain = datasets.PairDataset([seq], 2, "Rt", np.ones(6))
+    mirrored = datasets.PairDataset([seq], 2, "Rt", np.ones(6), seed=0, mirror_prob=0.5)
+    kinds = set()
+    for _ in range(30):
+        (x0, y0), (x, y) = plain[1], mirrored[1]
+        if np.array_equal(x.numpy(), x0.numpy()):
+            np.testing.assert_array_equal(y.numpy(), y0.numpy())
+            kinds.add("plain")
+        else:
+            np.testing.assert_array_equal(x.numpy(), x0.numpy()[..., ::-1])
+            sign = np.array([1, -1, 1, -1, 1, -1], np.float32)
+            np.testing.assert_allclose(y.numpy(), y0.numpy() * sign)
+            assert not np.allclose(y.numpy(), y0.numpy())  # the drive has lateral motion or yaw
+            kinds.add("mirror")
+    assert kinds == {"plain", "mirror"}
+
+
 def test_yaw_classifier_trains_on_fine_matrices(tmp_path):
     cfg = _cfg(
         tmp_path,

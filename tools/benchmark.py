@@ -212,12 +212,14 @@ def require_n(flag: str, N: int, path: str, model) -> None:
         raise SystemExit(f"{flag} {N}={path}: the network has N={model.n_previous}")
 
 
-def score_rotation_checkpoint(path: str, N: int, logs: dict, gts: dict, cache_dir: Path) -> dict:
+def score_rotation_checkpoint(
+    path: str, N: int, logs: dict, gts: dict, cache_dir: Path, mirror: bool
+) -> dict:
     """Table I, CNN-R or CNN-Rt column: the rotations with ground-truth translations (pooled
     KITTI r_err and the mean angle error a frame)."""
     from cnnslam.nn.models import RotationModel
 
-    r_model = RotationModel.load(path, threads=THREADS)
+    r_model = RotationModel.load(path, threads=THREADS, mirror=mirror)
     require_n(f"--checkpoints-{r_model.net.config.kind.lower()}", N, path, r_model)
     runs = [cnn_r_gt_translation(logs[s], r_model, gts[s], cache_dir) for s in logs]
     return {
@@ -227,7 +229,9 @@ def score_rotation_checkpoint(path: str, N: int, logs: dict, gts: dict, cache_di
     }
 
 
-def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None) -> Run:
+def run_mapper(
+    log: Path, model: str, rotation_model: str | None, n: int | None, mirror: bool
+) -> Run:
     """(b) the `cnnslam map` pipeline, end to end (reading, encoding, graph, map, writing)."""
     from cnnslam.config import load_config
     from cnnslam.pipeline import Mapper
@@ -235,7 +239,11 @@ def run_mapper(log: Path, model: str, rotation_model: str | None, n: int | None)
     overrides = {
         "input": {"max_scans": n},
         # torch threads: the config's default (1), the fastest end to end (tools/bench_pipeline.py)
-        "model": {"checkpoint": model, "rotation_checkpoint": rotation_model},
+        "model": {
+            "checkpoint": model,
+            "rotation_checkpoint": rotation_model,
+            "mirror_average": mirror,
+        },
     }
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
         mapper = Mapper(load_config(None, overrides), log, out)
@@ -359,15 +367,19 @@ def run_benchmark(args) -> dict:
     n = args.max_scans
     out_dir = Path(args.out)
     logs = {s: Path(args.data) / f"{s}.mcap" for s in args.sequences}
-    t_model = TranslationModel.load(args.model, threads=THREADS)
+    mirror = args.mirror
+    t_model = TranslationModel.load(args.model, threads=THREADS, mirror=mirror)
     r_model = (
-        RotationModel.load(args.rotation_model, threads=THREADS) if args.rotation_model else None
+        RotationModel.load(args.rotation_model, threads=THREADS, mirror=mirror)
+        if args.rotation_model
+        else None
     )
     report: dict = {
         "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
         "mode": "quick" if args.quick else ("full" if n is None else "partial"),
         "max_scans": n,
+        "mirror_average": mirror,
         "machine": machine(),
         "models": {"translation": checkpoint_budget(args.model)},
         "sequences": {},
@@ -412,7 +424,7 @@ def run_benchmark(args) -> dict:
             model = (
                 t_model
                 if checkpoints[N] == args.model
-                else TranslationModel.load(checkpoints[N], threads=THREADS)
+                else TranslationModel.load(checkpoints[N], threads=THREADS, mirror=mirror)
             )
             require_n("--checkpoints", N, checkpoints[N], model)
             pooled = cnn_t_pooled(checkpoints[N], model)
@@ -426,9 +438,11 @@ def run_benchmark(args) -> dict:
         for kind, ckpts in (("R", args.checkpoints_r), ("Rt", args.checkpoints_rt)):
             path = dict(ckpts).get(N)
             if path is not None:
-                row[kind] = score_rotation_checkpoint(path, N, logs, gts, Path(args.cache_dir))
+                row[kind] = score_rotation_checkpoint(
+                    path, N, logs, gts, Path(args.cache_dir), mirror
+                )
                 if kind == "Rt":  # its translations too, with ground-truth rotations
-                    rt_model = TranslationModel.load(path, threads=THREADS)
+                    rt_model = TranslationModel.load(path, threads=THREADS, mirror=mirror)
                     row[kind]["t_err_pct"] = _finite(cnn_t_pooled(path, rt_model).t_err_pct)
                 report["models"][f"table1_{kind}_N{N}"] = checkpoint_budget(path)
                 log.info("Table I: CNN-%s N=%d %s", kind, N, row[kind])
@@ -446,7 +460,7 @@ def run_benchmark(args) -> dict:
         gt = gts[s]
         log.info("Table III: sequence %s (%d scans)", s, len(gt))
         runs["a"][s] = cnn_t_run(args.model, t_model, s)
-        runs["b"][s] = run_mapper(log_path, args.model, args.rotation_model, n)
+        runs["b"][s] = run_mapper(log_path, args.model, args.rotation_model, n, mirror)
         streams = None
         if r_model is not None:
             streams = cnn_streams(log_path, t_model, r_model, len(gt), Path(args.cache_dir))
@@ -578,6 +592,13 @@ def markdown(r: dict) -> str:
         f"start {', '.join(f'{x:.1f}' for x in m.get('load_average_at_start') or [])}",
         "- Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
         f"- Wall time of the whole benchmark: {r['wall_s']:.0f} s",
+        "- CNN estimates (every table): "
+        + (
+            "the mean of the network on the scans and on their mirror image "
+            "(`model.mirror_average`, two forwards a frame; Table I's times are of one)"
+            if r.get("mirror_average")
+            else "one forward a frame (`model.mirror_average` off)"
+        ),
         "",
         "**The paper's figures are on real KITTI (camera-frame ground truth, real Velodyne scans); "
         "ours are on the simulated KITTI-like suite in `data/sim` "
@@ -762,6 +783,13 @@ def main() -> None:
     ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"), help="encoded-frame cache")
     ap.add_argument("--model", default=None, help="CNN-t checkpoint (default: the shipped one)")
     ap.add_argument(
+        "--mirror",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="CNN estimates averaged with the mirror image (default: the map config's "
+        "model.mirror_average)",
+    )
+    ap.add_argument(
         "--rotation-model", default=None, help="CNN-R checkpoint (default: shipped, if any)"
     )
     ap.add_argument(
@@ -799,6 +827,10 @@ def main() -> None:
     if args.repeats is None:
         args.repeats = 3 if args.quick else 10
     args.model = args.model or str(SHIPPED_TRANSLATION)
+    if args.mirror is None:
+        from cnnslam.config import ModelConfig
+
+        args.mirror = ModelConfig().mirror_average
     if not Path(args.model).is_file():
         raise SystemExit(f"{args.model}: no translation model; pass --model CKPT")
     if args.classifier is None:

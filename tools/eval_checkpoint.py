@@ -1,13 +1,14 @@
 # SPDX-License-Identifier: MIT
 """A regression checkpoint on the simulated test sequences, the other motion from ground truth.
 
-    .venv/bin/python tools/eval_checkpoint.py runs/train-t/last.pt [--sequences 08 09 10]
+    .venv/bin/python tools/eval_checkpoint.py runs/train-t/last.pt [--sequences 08 09 10] [--mirror]
 
 CNN-t (the paper's protocol): poses T_n = T_{n-1} [R_gt | t_cnn], scored with the official KITTI
 metric per sequence and pooled, plus the path-length ratio (predicted / true distance: a scale
 bias shows here first) and the per-frame translation error. CNN-R: T_n = T_{n-1} [R_cnn | t_gt],
 the KITTI rotation error and the per-frame angle error. Quick (cached encodings, a few seconds),
-for use during training.
+for use during training. --mirror: each estimate the mean over the frames and their mirror image
+(config model.mirror_average).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 
 
 def eval_rotation(args) -> None:
-    model = RotationModel.load(args.checkpoint, threads=args.threads)
+    model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
     print(f"{'seq':>4} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} {'yaw err':>8}")
     for s in args.sequences:
@@ -56,13 +57,14 @@ def main() -> None:
     ap.add_argument("--data", default=str(ROOT / "data" / "sim"))
     ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"))
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--mirror", action="store_true", help="average with the mirror image")
     args = ap.parse_args()
     kind = load_checkpoint(args.checkpoint).net_config.get("kind", "t")
     if "R" in kind:
         eval_rotation(args)
     if "t" not in kind:
         return
-    model = TranslationModel.load(args.checkpoint, threads=args.threads)
+    model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m")
     print(" ".join(f"{h:>{w}}" for h, w in zip(head, (4, 6, 8, 7, 9, 11), strict=True)))

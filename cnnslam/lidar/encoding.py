@@ -144,6 +144,18 @@ def fill_rows(m: np.ndarray, filled: np.ndarray) -> np.ndarray:
     return out
 
 
+# A motion [t | rotation vector] seen in the mirror (the world reflected in the sensor's x-z
+# plane, y -> -y): with M = diag(1, -1, 1), t -> M t and R -> M R M, whose rotation vector is
+# -M w (roll and yaw change sign, pitch does not).
+MIRROR_SIGN = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+
+
+def mirror_columns(m: np.ndarray) -> np.ndarray:
+    """Matrices [..., cols] of the mirrored world (y -> -y): azimuth a becomes -a and cone c,
+    which covers [cR - 180, (c+1)R - 180) deg, becomes cone cols-1-c: the columns reversed."""
+    return np.ascontiguousarray(m[..., ::-1])
+
+
 def rotated_encodings(
     encoder: Encoder,
     xyz: np.ndarray,

@@ -8,6 +8,9 @@ until N previous frames exist the oldest one is repeated in the missing pairs (a
 for the first N-1 steps of a sequence).
 Estimates are the motion of frame n in frame n-1; covariances are in m^2 or rad^2 (rotation
 covariances live in the tangent space of R: R_true = R Exp(delta), delta ~ N(0, cov)).
+With `mirror=True` every estimate is the mean of the network on the frames and on their mirror
+image (encoding.mirror_columns, the motion mapped back with MIRROR_SIGN): twice the work, less
+of the network's scene-dependent error.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import torch
 
 from cnnslam.errors import CheckpointError
 from cnnslam.geometry import rot_x, rot_y, rot_z, so3_exp
-from cnnslam.lidar.encoding import Encoder, EncoderSettings, rotated_encodings
+from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, EncoderSettings, rotated_encodings
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
 from cnnslam.nn.regression import OdometryNet
@@ -31,7 +34,9 @@ class _RegressionModel:
 
     _part = "t"  # which block of the outputs this model exposes: "t" or "R"
 
-    def __init__(self, net: OdometryNet, encoder: dict, threads: int | None = None) -> None:
+    def __init__(
+        self, net: OdometryNet, encoder: dict, threads: int | None = None, mirror: bool = False
+    ) -> None:
         kind = net.config.kind if isinstance(net, OdometryNet) else "classifier"
         if self._part not in kind or kind == "classifier":
             raise CheckpointError(
@@ -45,13 +50,16 @@ class _RegressionModel:
         first = 3 if (kind == "Rt" and self._part == "R") else 0
         self._sel = slice(first, first + 3)
         self._scale = net.output_scale()[self._sel].double().numpy()
+        self.mirror = mirror
+        outputs = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}[kind]
+        self._mirror_sign = torch.tensor(MIRROR_SIGN[outputs], dtype=torch.float32)
         self._cache: collections.deque = collections.deque(maxlen=net.config.n_previous + 1)
 
     @classmethod
-    def load(cls, path: str | Path, threads: int | None = None):
+    def load(cls, path: str | Path, threads: int | None = None, mirror: bool = False):
         """The model of a checkpoint file."""
         net, ckpt = load_network(path)
-        return cls(net, ckpt.encoder, threads)
+        return cls(net, ckpt.encoder, threads, mirror)
 
     @property
     def n_previous(self) -> int:
@@ -74,7 +82,16 @@ class _RegressionModel:
         # Read-only input (a memory-mapped cache): torch wants to own writable memory.
         return torch.from_numpy(a if a.flags.writeable else a.copy())
 
+    def _views(self, x: torch.Tensor) -> torch.Tensor:
+        """A batch of one [1, ...] -> [1, ...], or [2, ...] with its mirror image."""
+        return torch.cat([x, x.flip(-1)]) if self.mirror else x
+
     def _output(self, mean: torch.Tensor, log_var: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
+        if self.mirror:
+            # Mean of the two views; the mean of their variances (their errors correlate).
+            var = log_var.exp().mean(0, keepdim=True)
+            mean = (mean[:1] + mean[1:] * self._mirror_sign) / 2
+            log_var = var.log()
         mu = mean[0, self._sel].double().numpy() / self._scale
         var = np.exp(log_var[0, self._sel].double().numpy()) / self._scale**2
         return mu, var
@@ -84,7 +101,7 @@ class _RegressionModel:
         if images.ndim != 4 or images.shape[0] != n1:
             raise ValueError(f"expected {n1} frames [N+1, 3, rings, cols], got {images.shape}")
         with torch.inference_mode():
-            return self._output(*self.net(self._check(images)[None]))
+            return self._output(*self.net(self._views(self._check(images)[None])))
 
     def _raw_pair(self, previous: np.ndarray, current: np.ndarray):
         # The previous frame repeated in every pair slot: exact for N = 1, the warm-up
@@ -94,7 +111,8 @@ class _RegressionModel:
     def _raw_push(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         with torch.inference_mode():
             # Sec. III-B speed trick: the first layer of each frame is computed once.
-            self._cache.append(self.net.cnn.frame_features(self._check(image)[None]))
+            x = self._views(self._check(image)[None])
+            self._cache.append(self.net.cnn.frame_features(x))
             if len(self._cache) < 2:
                 return None
             # Warm-up (fewer than N previous frames): the oldest frame stands in for the missing.

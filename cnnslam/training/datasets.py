@@ -22,7 +22,7 @@ from torch.utils.data import Dataset
 from cnnslam.errors import ConfigError, InputError
 from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log, step_motions
 from cnnslam.io.atomic import atomic_write
-from cnnslam.lidar.encoding import Encoder
+from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, mirror_columns
 
 log = logging.getLogger(__name__)
 
@@ -231,7 +231,8 @@ class PairDataset(Dataset):
     Augmentations (training only) make the same place appear with different motions, so the
     network must read the motion from the two frames instead of recognising the place and
     recalling its speed: a frame stride s (pairs n-s, n: s times the motion), time reversal
-    (the pair swapped, the inverse motion; N = 1 only) and small yaw turns of the sensor.
+    (the pair swapped, the inverse motion; N = 1 only), small yaw turns of the sensor and the
+    mirror image (the world reflected in the sensor's x-z plane).
     """
 
     def __init__(
@@ -244,6 +245,7 @@ class PairDataset(Dataset):
         seed: int = 0,
         max_stride: int = 1,
         reverse_prob: float = 0.0,
+        mirror_prob: float = 0.0,
     ) -> None:
         self.seqs = sequences
         self.n = n_previous
@@ -255,6 +257,7 @@ class PairDataset(Dataset):
         self.augment_yaw_deg = augment_yaw_deg
         self.max_stride = max(1, int(max_stride))
         self.reverse_prob = reverse_prob if n_previous == 1 else 0.0
+        self.mirror_prob = mirror_prob
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -285,6 +288,8 @@ class PairDataset(Dataset):
             frames = np.roll(frames, s, axis=-1)
             Rz = rot_z(2 * np.pi * s / frames.shape[-1])
             target = np.r_[Rz @ target[:3], Rz @ target[3:]]
+        if self.mirror_prob > 0 and self.rng.random() < self.mirror_prob:
+            frames, target = mirror_columns(frames), target * MIRROR_SIGN
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
 

@@ -89,6 +89,7 @@ class DataSection(_Section):
     augment_yaw_deg: float = 0.0  # random column shift of every sample, up to this many degrees
     augment_max_stride: int = 1  # pairs (n - s, n) with s drawn in 1..this: s times the motion
     augment_reverse_prob: float = 0.0  # share of pairs swapped in time (inverse motion; N = 1)
+    augment_mirror_prob: float = 0.0  # share of samples reflected left-right (y -> -y)
     # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
     # the current frame, and the candidates scored per training sample (None: all classes).
     classifier_uniform_classes: bool = False
@@ -395,6 +396,7 @@ def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
         seed=cfg.seed,
         max_stride=cfg.data.augment_max_stride,
         reverse_prob=cfg.data.augment_reverse_prob,
+        mirror_prob=cfg.data.augment_mirror_prob,
     )
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
