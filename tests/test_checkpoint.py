@@ -81,3 +81,37 @@ def test_classifier_checkpoint(tmp_path):
     with pytest.raises(CheckpointError):
         TranslationModel.load(p)
     np.testing.assert_equal(model.nets["z"].config.n_classes, 5)
+
+
+@pytest.mark.parametrize("kind", ["regression", "classifier"])
+def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
+    """tools/export_model.py --half on a regression network and on a rotation classifier: the
+    shipped file loads, holds float16 weights and the recipe, and gives nearly the same outputs."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    torch.manual_seed(0)
+    if kind == "regression":
+        net, enc = _net(n_previous=1), ENC
+        inputs = (torch.rand(2, 2, 3, 16, 360) * 3,)
+    else:
+        net = Comparator(ClassifierConfig(n_rings=16, cols=1800, n_classes=5, max_deg=0.5))
+        enc = {**ENC, "resolution_deg": 0.2}
+        inputs = (torch.rand(2, 3, 16, 1800) * 3, torch.rand(2, 5, 3, 16, 1800) * 3)
+    src, dst = tmp_path / "last.pt", tmp_path / "shipped.pt"
+    save_checkpoint(src, net, enc, {"epoch": 1})
+    tool = Path(__file__).resolve().parents[1] / "tools" / "export_model.py"
+    cmd = [sys.executable, str(tool), str(src), str(dst), "--half", "--recipe", "configs/x.yaml"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    blob = torch.load(dst, weights_only=True)
+    assert all(
+        v.dtype == torch.float16 for v in blob["state_dict"].values() if v.is_floating_point()
+    )
+    loaded, ckpt = load_network(dst)
+    assert ckpt.meta["recipe"] == "configs/x.yaml" and ckpt.meta["weights_dtype"] == "float16"
+    with torch.no_grad():
+        a, b = net.eval()(*inputs), loaded.float().eval()(*inputs)
+    a, b = (a[0], b[0]) if isinstance(a, tuple) else (a, b)
+    torch.testing.assert_close(b, a, atol=0.05, rtol=0.01)

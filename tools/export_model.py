@@ -32,11 +32,19 @@ def main() -> None:
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     c = net.config
-    probe = torch.rand(2, c.n_previous + 1, 3, c.n_rings, c.cols) * 3  # one input for both checks
+    # One random input for both checks: N+1 frames, or a classifier's M_{n-1} and 4 candidates.
+    if isinstance(net, OdometryNet):
+        probe = (torch.rand(2, c.n_previous + 1, 3, c.n_rings, c.cols) * 3,)
+    else:
+        probe = (
+            torch.rand(2, 3, c.n_rings, c.cols) * 3,
+            torch.rand(2, 4, 3, c.n_rings, c.cols) * 3,
+        )
 
     def outputs(n) -> torch.Tensor:
         with torch.no_grad():
-            return n.eval()(probe)[0]
+            out = n.eval()(*probe)
+        return out[0] if isinstance(out, tuple) else out  # regression: the mean
 
     if args.fc_rank:
         if not isinstance(net, OdometryNet):
