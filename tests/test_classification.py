@@ -60,6 +60,30 @@ def test_comparator_scores_every_candidate_with_shared_weights():
         torch.testing.assert_close(net.score(net.rest(z))[:, 0], s[:, 3], atol=1e-5, rtol=1e-4)
 
 
+def test_sector_pooling_sees_where_a_feature_lies():
+    """sectors = 1 pools the whole matrix: the score cannot tell at which azimuth a feature lies,
+    so turning both frames together (by a multiple of the network's horizontal stride, 96
+    columns) leaves it unchanged. With 4 sectors the same turn changes it."""
+    torch.manual_seed(0)
+    prev, cands = 0.1 * torch.randn(1, 3, 16, 1800), 0.1 * torch.randn(1, 3, 3, 16, 1800)
+    prev[..., 100:300] += 3.0  # one structure in the first sector
+    cands[..., 100:300] += 3.0
+    change = {}
+    for sectors in (1, 4):
+        cfg = ClassifierConfig(
+            n_rings=16, cols=1800, channels=[4, 8], n_classes=3, max_deg=0.3, sectors=sectors
+        )
+        torch.manual_seed(10)
+        net = Comparator(cfg).eval()
+        assert net.score[0].in_features == 8 * sectors
+        with torch.no_grad():
+            a, b = net(prev, cands), net(prev.roll(960, -1), cands.roll(960, -1))
+        change[sectors] = float((a - b).abs().max())
+    assert change[1] < 1e-4 and change[4] > 100 * change[1], change
+    with pytest.raises(ValueError, match="bad classifier config"):
+        Comparator(ClassifierConfig(sectors=0))
+
+
 def test_classifier_model_predicts_a_rotation():
     enc = Encoder(16, 0.2)
     cfg = ClassifierConfig(axis="z", n_rings=16, channels=[4, 8], n_classes=5, max_deg=0.5)

@@ -196,6 +196,16 @@ def test_yaw_classifier_trains_on_fine_matrices(tmp_path):
     from cnnslam.nn.models import ClassifierRotationModel
 
     assert ClassifierRotationModel.load([s["last"]]).encoder().cols == 1800
+    # A classifier with sector pooling starts from this one's convolutions, its scoring fresh.
+    from cnnslam.nn.checkpoint import build_network, load_network
+    from cnnslam.training.trainer import _init_cnn
+
+    old, ckpt = load_network(s["last"])
+    net = build_network({**ckpt.net_config, "sectors": 4})
+    _init_cnn(net, s["last"])
+    torch.testing.assert_close(net.first.weight, old.first.weight)
+    torch.testing.assert_close(net.rest[2].weight, old.rest[2].weight)
+    assert net.score[0].in_features == 4 * old.score[0].in_features
     cfg["network"]["n_classes"] = 4  # centres between cones: not column shifts
     with pytest.raises(ConfigError, match="whole cones"):
         train(cfg)

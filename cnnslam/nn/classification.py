@@ -38,6 +38,10 @@ class ClassifierConfig:
     n_rings: int = 64
     cols: int = 1800
     channels: list[int] = field(default_factory=lambda: [16, 32, 64])
+    # Features pooled per azimuth sector before scoring: 1 is one global mean. Forward motion
+    # shifts the sides' columns the opposite ways (parallax) and the front and back hardly, so
+    # the score must know where a feature lies to weigh it.
+    sectors: int = 1
     kind: str = "classifier"
 
     def angles_rad(self) -> np.ndarray:
@@ -49,7 +53,8 @@ class ClassifierConfig:
         return asdict(self)
 
     def validate(self) -> None:
-        if self.axis not in ("x", "y", "z") or self.n_classes < 2 or self.max_deg <= 0:
+        bad = self.n_classes < 2 or self.max_deg <= 0 or self.sectors < 1
+        if self.axis not in ("x", "y", "z") or bad:
             raise ValueError(f"bad classifier config: {self.to_dict()}")
 
 
@@ -70,8 +75,11 @@ class Comparator(nn.Module):
         for cin, cout in zip(c[:-1], c[1:], strict=True):
             layers += [nn.Conv2d(cin, cout, (3, 5), stride=(1, 2), padding=(1, 2))]
             layers += [nn.MaxPool2d(2), nn.ReLU()]
-        self.rest = nn.Sequential(*layers, nn.AdaptiveAvgPool2d(1), nn.Flatten())
-        self.score = nn.Sequential(nn.Linear(c[-1], 64), nn.ReLU(), nn.Linear(64, 1))
+        pool = nn.AdaptiveAvgPool2d((1, config.sectors))
+        self.rest = nn.Sequential(*layers, pool, nn.Flatten())
+        self.score = nn.Sequential(
+            nn.Linear(c[-1] * config.sectors, 64), nn.ReLU(), nn.Linear(64, 1)
+        )
 
     def forward(self, prev: torch.Tensor, cands: torch.Tensor) -> torch.Tensor:
         b, k = cands.shape[:2]

@@ -64,6 +64,7 @@ class NetworkSection(_Section):
     axis: Literal["x", "y", "z"] = "z"
     max_deg: float = 5.7
     n_classes: int = 57
+    sectors: int = 1  # azimuth sectors pooled apart before scoring (1: one global mean)
 
 
 class EncodingSection(_Section):
@@ -222,6 +223,7 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
             "axis": n.axis,
             "max_deg": n.max_deg,
             "n_classes": n.n_classes,
+            "sectors": n.sectors,
             **common,
         }
     return {
@@ -342,11 +344,13 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
 
 
 def _init_cnn(net, path: str) -> None:
-    """Copy the CNN part's weights (and BatchNorm statistics) of checkpoint `path` into net."""
+    """Copy the CNN part's weights (and BatchNorm statistics) of checkpoint `path` into net:
+    a regression network's `cnn`, a classifier's convolutions (all but its scoring layers)."""
     ckpt = load_checkpoint(path)
     own = net.state_dict()
-    part = {k: v for k, v in ckpt.state_dict.items() if k.startswith("cnn.")}
-    mine = {k for k in own if k.startswith("cnn.")}
+    prefixes = ("first", "rest.") if isinstance(net, Comparator) else ("cnn.",)
+    part = {k: v for k, v in ckpt.state_dict.items() if k.startswith(prefixes)}
+    mine = {k for k in own if k.startswith(prefixes)}
     if set(part) != mine or any(part[k].shape != own[k].shape for k in part):
         raise ConfigError(f"init_cnn_from {path}: its CNN part is not this network's")
     net.load_state_dict({**own, **{k: v.to(own[k].dtype) for k, v in part.items()}})

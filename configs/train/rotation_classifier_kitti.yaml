@@ -1,12 +1,11 @@
-# The shipped yaw classifier (benchmarks/models/yaw_classifier.pt): the classifier of
-# rotation_classifier.yaml trained on at KITTI speeds (yaw_kitti_chunks.yaml: 128 pieces of the
-# real 00-07 trajectories through new worlds), where the first one read turns 0.2-0.4 deg too far
-# left. In order:
-#   (rotation_classifier.yaml: its export in benchmarks/models/yaw_classifier.pt)
+# The yaw classifier of rotation_classifier.yaml trained on at KITTI speeds (yaw_kitti_chunks.yaml:
+# 128 pieces of the real 00-07 trajectories through new worlds), where the first one read turns
+# 0.2-0.4 deg too far left. In order:
+#   (rotation_classifier.yaml's run exported, as shipped until commit 1e754d1:
+#    git show 599578d:benchmarks/models/yaw_classifier.pt > runs/yaw-classifier-first.pt)
 #   cnnslam dataset configs/dataset/yaw_kitti_chunks.yaml -o data/enc-yaw-kitti --encoded 0.2
 #   cnnslam train configs/train/rotation_classifier_kitti.yaml       # this
-#   python tools/export_model.py runs/train-yaw-classifier-kitti/last.pt \
-#       benchmarks/models/yaw_classifier.pt --half --recipe configs/train/rotation_classifier_kitti.yaml
+# Then rotation_classifier_sectors.yaml (the shipped one) starts from its convolutions.
 network:
   kind: classifier
   axis: z
@@ -36,5 +35,5 @@ output:
   dir: runs/train-yaw-classifier-kitti
   progress: false
 seed: 1
-init_from: benchmarks/models/yaw_classifier.pt
+init_from: runs/yaw-classifier-first.pt
 threads: 2
