@@ -26,7 +26,7 @@ from cnnslam.geometry import rot_x, rot_y, rot_z, so3_exp
 from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, EncoderSettings, rotated_encodings
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
-from cnnslam.nn.regression import OdometryNet
+from cnnslam.nn.regression import OUTPUTS, OdometryNet
 
 
 class _RegressionModel:
@@ -51,8 +51,7 @@ class _RegressionModel:
         self._sel = slice(first, first + 3)
         self._scale = net.output_scale()[self._sel].double().numpy()
         self.mirror = mirror
-        outputs = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}[kind]
-        self._mirror_sign = torch.tensor(MIRROR_SIGN[outputs], dtype=torch.float32)
+        self._mirror_sign = torch.tensor(MIRROR_SIGN[OUTPUTS[kind]], dtype=torch.float32)
         self._cache: collections.deque = collections.deque(maxlen=net.config.n_previous + 1)
 
     @classmethod

@@ -15,6 +15,8 @@ from torch import nn
 from cnnslam.nn.parts import CnnPart, NetConfig
 
 LOG_VAR_RANGE = (-14.0, 6.0)  # clamp of the predicted log-variance, in scaled units
+# The outputs of each kind within a motion target [t_xyz | rotation vector].
+OUTPUTS = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}
 
 
 class OdometryNet(nn.Module):
@@ -89,5 +91,5 @@ class OdometryNet(nn.Module):
     def output_scale(self) -> torch.Tensor:
         """Multipliers from physical units (m, rad) to the scaled outputs."""
         c = self.config
-        t, r = [c.translation_scale] * 3, [c.rotation_scale] * 3
-        return torch.tensor({"t": t, "R": r, "Rt": t + r}[c.kind])
+        both = [c.translation_scale] * 3 + [c.rotation_scale] * 3
+        return torch.tensor(both[OUTPUTS[c.kind]])

@@ -23,6 +23,7 @@ from cnnslam.errors import ConfigError, InputError
 from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log, step_motions
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, mirror_columns
+from cnnslam.nn.regression import OUTPUTS
 
 log = logging.getLogger(__name__)
 
@@ -249,7 +250,7 @@ class PairDataset(Dataset):
     ) -> None:
         self.seqs = sequences
         self.n = n_previous
-        self.cols = {"t": slice(0, 3), "R": slice(3, 6), "Rt": slice(0, 6)}[kind]
+        self.cols = OUTPUTS[kind]
         self.scale = np.asarray(scale, dtype=np.float32)
         self.targets = [motion_targets(s.motion) for s in sequences]
         self.poses = [_compose(s.motion) for s in sequences]
