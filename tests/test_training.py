@@ -359,3 +359,127 @@ def test_yaw_class_samples_turn_the_current_frame_and_keep_the_label_on_the_matc
     assert len(classes) >= 14  # targets spread over the classes, not only the true 9
     with pytest.raises(ConfigError, match="candidates"):
         YawClassDataset([seq], cfg.angles_rad(), candidates=1)
+
+
+class _TiltReader:
+    """Stands in for open_log: a ground plane and walls seen by a sensor that turns about one
+    horizontal axis by `step` a sweep, in place. Each point keeps its laser (ring) throughout."""
+
+    def __init__(self, rot, step, n=4):
+        rng = np.random.default_rng(5)
+        ground = np.c_[rng.uniform(-25, 25, (6000, 2)), np.full(6000, -1.7)]
+        wall = np.c_[rng.uniform(-20, 20, 3000), np.full(3000, 8.0), rng.uniform(-1.7, 3, 3000)]
+        self.world = np.r_[ground, wall, wall * [1, -1.5, 1]]
+        elev = np.arctan2(self.world[:, 2], np.hypot(self.world[:, 0], self.world[:, 1]))
+        self.ring = np.clip((elev + 0.45) / 0.6 * 16, 0, 15).astype(np.int16)
+        self.R = [rot(step * k) for k in range(n)]
+        self.stamps = np.arange(n, dtype=np.int64) * 100_000_000
+
+    def __iter__(self):
+        for k, R in enumerate(self.R):
+            p = (self.world @ R).astype(np.float32)  # R^T p: the world in sensor frame k
+            yield Scan(int(self.stamps[k]), p, np.ones(len(p), np.float32), self.ring)
+
+    def ground_truth(self):
+        return GroundTruth(self.stamps, np.stack([make_pose(R, [0, 0, 0]) for R in self.R]))
+
+
+def _tilt_log(tmp_path, monkeypatch, rot, step):
+    calls = []
+    monkeypatch.setattr(datasets, "_open", lambda p: calls.append(p) or _TiltReader(rot, step))
+    log = tmp_path / "00.mcap"
+    log.write_bytes(b"x")
+    return log, calls
+
+
+def test_clouds_cache_round_trips_the_points_and_motions(tmp_path, monkeypatch):
+    from cnnslam.geometry import rot_y
+
+    log, calls = _tilt_log(tmp_path, monkeypatch, rot_y, np.radians(0.4))
+    clouds = datasets.load_clouds(log, tmp_path / "cache")
+    scans = list(_TiltReader(rot_y, np.radians(0.4)))
+    assert len(clouds) == 4
+    for f in (0, 3):
+        xyz, intensity, ring = clouds.scan(f)
+        np.testing.assert_array_equal(xyz, scans[f].xyz)
+        np.testing.assert_array_equal(ring, scans[f].ring)
+    np.testing.assert_allclose(clouds.motion[2][:3, :3], rot_y(np.radians(0.4)), atol=1e-12)
+    again = datasets.load_clouds(log, tmp_path / "cache")
+    assert len(calls) == 1 and isinstance(again.xyz, np.memmap)
+
+
+@pytest.mark.parametrize("axis", ["x", "y"])
+def test_tilt_class_samples_reencode_the_turned_points_and_label_the_match(
+    tmp_path, monkeypatch, axis
+):
+    from cnnslam.geometry import rot_x, rot_y
+    from cnnslam.nn.classification import ClassifierConfig
+
+    cfg = ClassifierConfig(axis=axis, max_deg=1.3, n_classes=13, n_rings=16)
+    a = cfg.angles_rad()
+    log, _ = _tilt_log(tmp_path, monkeypatch, {"x": rot_x, "y": rot_y}[axis], a[8])
+    clouds = datasets.load_clouds(log, tmp_path / "cache")
+    enc = Encoder(16, 0.2)
+
+    def diffs(p, c):
+        return np.abs(c.numpy() - p.numpy()[None]).mean(axis=(1, 2, 3))
+
+    p, c, label = datasets.TiltClassDataset([clouds], enc, axis, a)[1]
+    assert c.shape == (13, 3, 16, 1800) and int(label) == 8
+    # The candidate turned by the true angle is M_{n-1}: the same returns, the same lasers.
+    same = np.isclose(c[8].numpy(), p.numpy(), atol=1e-4).mean()
+    assert same > 0.999 and np.argmin(diffs(p, c)) == 8 and diffs(p, c)[7] > 1e-3
+    aug = datasets.TiltClassDataset([clouds], enc, axis, a, True, candidates=5, seed=1)
+    labels = set()
+    for _ in range(60):
+        p, c, label = aug[2]
+        d = diffs(p, c)
+        assert c.shape[0] == 5
+        # A residual turn of at most half a class: closer than any candidate two classes off.
+        far = [k for k in range(5) if abs(k - int(label)) >= 2]
+        assert all(d[int(label)] < d[k] for k in far)
+        labels.add(int(label))
+    assert len(labels) >= 4
+    with pytest.raises(ConfigError, match="axis"):
+        datasets.TiltClassDataset([clouds], enc, "z", a)
+
+
+def test_pitch_classifier_trains_from_log_points(tmp_path, monkeypatch):
+    from cnnslam.geometry import rot_y
+    from cnnslam.nn.models import ClassifierRotationModel
+
+    log, _ = _tilt_log(tmp_path, monkeypatch, rot_y, np.radians(0.4))
+    cfg = _cfg(
+        tmp_path,
+        network={
+            "kind": "classifier",
+            "axis": "y",
+            "max_deg": 1.3,
+            "n_classes": 13,
+            "channels": [4, 8],
+        },
+        encoding={"resolution_deg": 0.2},
+        data={
+            "synthetic": None,
+            "root": str(tmp_path),
+            "train": ["00.mcap"],
+            "val": ["00.mcap"],
+            "cache_dir": str(tmp_path / "cache"),
+            "classifier_uniform_classes": True,
+            "classifier_candidates": 4,
+        },
+        optim={"epochs": 1, "batch_size": 2, "max_steps_per_epoch": 2},
+    )
+    s = train(cfg)
+    assert s["train_samples"] == 3 and 0.0 <= s["history"][0]["val_pitch_err_deg"] < 1.3
+    model = ClassifierRotationModel.load([s["last"]])
+    scans = list(_TiltReader(rot_y, np.radians(0.4)))
+    model.push(scans[0].xyz, scans[0].intensity, scans[0].ring)
+    R, cov = model.push(scans[1].xyz, scans[1].intensity, scans[1].ring)
+    assert R.shape == (3, 3) and cov[1, 1] > 0
+    # Matrices cannot serve: every candidate is re-encoded from the points.
+    enc = Encoder(16, 0.2)
+    _write_encoded(tmp_path / "enc", "a", datasets.synthetic_sequence(3, enc, seed=1), enc)
+    cfg["data"]["train"] = ["enc/a.images.npy"]
+    with pytest.raises(ConfigError, match="a.images.npy.*from logs"):
+        train(cfg)

@@ -45,8 +45,12 @@ log = logging.getLogger("benchmark")
 
 ROOT = Path(__file__).resolve().parent.parent
 TEST_SEQUENCES = ("08", "09", "10")
-# The yaw classifier of Table II (configs/train/rotation_classifier.yaml), kept with the report.
-SHIPPED_CLASSIFIER = ROOT / "benchmarks" / "models" / "yaw_classifier.pt"
+# The classifiers of Table II and row (f), one per axis (benchmarks/models/README.md), kept with
+# the report.
+SHIPPED_CLASSIFIERS = [
+    ROOT / "benchmarks" / "models" / f"{name}_classifier.pt" for name in ("roll", "pitch", "yaw")
+]
+AXIS_NAMES = {"x": "roll", "y": "pitch", "z": "yaw"}
 TABLE1_N = (1, 2, 3, 5, 7)
 QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m
 THREADS = 2
@@ -63,8 +67,16 @@ ROWS = {
     "c": "CNN-R rotation + CNN-t translation (no IMU)",
     "d": "KISS-ICP",
     "e": "small_gicp frame-to-frame GICP",
-    "f": "classifier yaw (W = 3) + CNN-R roll, pitch + CNN-t translation (no IMU)",
+    "f": "classifier rotation (W = 3) + CNN-t translation (no IMU)",
 }
+
+
+def row_f_method(classifier_axes) -> str:
+    """Row (f) names which axes the classifiers give and which CNN-R fills in."""
+    names = [AXIS_NAMES[a] for a in "xyz" if a in classifier_axes]
+    rest = [AXIS_NAMES[a] for a in "xyz" if a not in classifier_axes]
+    cnn_r = f" + CNN-R {', '.join(rest)}" if rest else ""
+    return f"classifier {', '.join(names)} (W = 3){cnn_r} + CNN-t translation (no IMU)"
 
 
 @dataclass
@@ -175,35 +187,36 @@ def run_cnn_r_t(streams: tuple[list, list, float]) -> Run:
 
 
 def run_classifier_r_t(streams: tuple[list, list, float], classified) -> Run:
-    """(f) yaw from the classifier (W = 3), roll and pitch from CNN-R, translation from CNN-t."""
+    """(f) the axes with a classifier (W = 3) from it, the others from CNN-R, translation from
+    CNN-t."""
     t, R_cnn, seconds = streams
     model, probs, cls_s = classified
     R = []
     for p, rc in zip(probs, R_cnn, strict=True):
-        yaw = matrix_to_rpy(model.estimate(p, 3)[0])[2]  # yaw only: no roll/pitch classifier
-        roll, pitch, _ = matrix_to_rpy(rc)
-        R.append(rpy_to_matrix(roll, pitch, yaw))
-    return Run(compose(t, R), seconds + cls_s, "all three networks, classifier on raw scans")
+        rpy = dict(zip("xyz", matrix_to_rpy(rc), strict=True))
+        rpy.update({axis: a for axis, (a, _) in model.axis_angles(p, 3).items()})
+        R.append(rpy_to_matrix(rpy["x"], rpy["y"], rpy["z"]))
+    return Run(compose(t, R), seconds + cls_s, "all networks, classifiers on raw scans")
 
 
 def frame_rotation_errors(rel: np.ndarray, R: list) -> tuple[np.ndarray, np.ndarray]:
     """Per-frame errors (deg) of estimated rotations R against true motions rel (F, 4, 4):
-    the whole angle and the yaw alone."""
+    the whole angle (F,), and roll, pitch and yaw apart (F, 3)."""
     angle = [np.degrees(rotation_angle(m[:3, :3].T @ r)) for m, r in zip(rel, R, strict=True)]
-    yaw = [
-        np.degrees(abs(matrix_to_rpy(r)[2] - matrix_to_rpy(m[:3, :3])[2]))
+    rpy = [
+        np.degrees(np.abs(np.subtract(matrix_to_rpy(r), matrix_to_rpy(m[:3, :3]))))
         for m, r in zip(rel, R, strict=True)
     ]
-    return np.array(angle), np.array(yaw)
+    return np.array(angle), np.array(rpy).reshape(-1, 3)
 
 
 def cnn_r_gt_translation(log: Path, r_model, gt: np.ndarray, cache_dir: Path):
-    """CNN-R's protocol: T_n = T_{n-1} [R_cnn | t_gt]; the KITTI errors and the per-frame angle
-    and yaw errors (deg)."""
+    """CNN-R's protocol: T_n = T_{n-1} [R_cnn | t_gt]; the KITTI errors, the per-frame angle
+    errors and the roll, pitch and yaw errors (deg)."""
     R, _ = stream(r_model, encoded(log, r_model, cache_dir, len(gt)))
     rel = step_motions(gt)[1:]
-    angle, yaw = frame_rotation_errors(rel, R)
-    return kitti_odometry_error(gt, compose(rel[:, :3, 3], R)), angle, yaw
+    angle, rpy = frame_rotation_errors(rel, R)
+    return kitti_odometry_error(gt, compose(rel[:, :3, 3], R)), angle, rpy
 
 
 def require_n(flag: str, N: int, path: str, model) -> None:
@@ -455,7 +468,10 @@ def run_benchmark(args) -> dict:
         report["classifiers"] = list(args.classifier)
 
     # Table III: every method on every test sequence, then pooled.
-    runs: dict[str, dict[str, Run]] = {k: {} for k in ROWS}
+    rows = dict(ROWS)
+    if classified:
+        rows["f"] = row_f_method(next(iter(classified.values()))[0].nets)
+    runs: dict[str, dict[str, Run]] = {k: {} for k in rows}
     for s, log_path in logs.items():
         gt = gts[s]
         log.info("Table III: sequence %s (%d scans)", s, len(gt))
@@ -472,10 +488,10 @@ def run_benchmark(args) -> dict:
             runs["f"][s] = run_classifier_r_t(streams, classified[s])
     for key, per_seq in runs.items():
         if not per_seq:
-            report["table3"][key] = {"method": ROWS[key], "available": False}
+            report["table3"][key] = {"method": rows[key], "available": False}
             continue
         entry = {
-            "method": ROWS[key],
+            "method": rows[key],
             "available": True,
             "timing": next(iter(per_seq.values())).timing,
             "per_sequence": {},
@@ -494,7 +510,7 @@ def run_benchmark(args) -> dict:
             scans += len(run.poses)
             if getattr(run, "summary", None):
                 entry["per_sequence"][s]["stage_s"] = run.summary["stage_s"]
-            plot(out_dir / f"traj_{s}_{key}.png", gts[s], run.poses, f"{s}: ({key}) {ROWS[key]}")
+            plot(out_dir / f"traj_{s}_{key}.png", gts[s], run.poses, f"{s}: ({key}) {rows[key]}")
             (out_dir / "poses").mkdir(parents=True, exist_ok=True)
             write_kitti_poses(out_dir / "poses" / f"{s}_{key}.txt", run.poses)
         pooled = kitti_pooled(kitti)
@@ -537,21 +553,24 @@ def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> tuple[dic
     frames = sum(len(g) for g in gts.values())
     out = {}
     for W in args.windows:
-        kitti, angle_err, yaw_err = [], [], []
+        kitti, angle_err, rpy_err = [], [], []
         for s, gt in gts.items():
             rel = step_motions(gt)[1:]
             R = [model.estimate(p, W)[0] for p in probs[s]]
-            angle, yaw = frame_rotation_errors(rel, R)
+            angle, rpy = frame_rotation_errors(rel, R)
             angle_err.append(angle)
-            yaw_err.append(yaw)
+            rpy_err.append(rpy)
             kitti.append(kitti_odometry_error(gt, compose(rel[:, :3, 3], R)))
         pooled = kitti_pooled(kitti)
-        angle_err, yaw_err = np.concatenate(angle_err), np.concatenate(yaw_err)
+        angle_err, rpy_err = np.concatenate(angle_err), np.concatenate(rpy_err)
         out[str(W)] = {
             "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
             "t_err_pct": _finite(pooled.t_err_pct),
             "mean_frame_angle_err_deg": float(angle_err.mean()) if angle_err.size else None,
-            "mean_frame_yaw_err_deg": float(yaw_err.mean()) if yaw_err.size else None,
+            **{
+                f"mean_frame_{name}_err_deg": float(rpy_err[:, j].mean()) if rpy_err.size else None
+                for j, name in enumerate(AXIS_NAMES.values())
+            },
             "ms_per_frame": 1e3 * sum(seconds.values()) / max(frames, 1),
         }
     return out, {s: (model, probs[s], seconds[s]) for s in logs}
@@ -668,15 +687,19 @@ def markdown(r: dict) -> str:
             "axes without a classifier checkpoint contribute no rotation (angle 0). Classifiers: "
             + ", ".join(f"`{c}`" for c in r.get("classifiers", [])),
             "",
-            "| W | r_err deg/100m | t_err % | mean frame angle err deg "
-            "| mean frame yaw err deg | ms/frame |",
-            "|---|---|---|---|---|---|",
+            "Mean errors a frame, deg: the whole angle, and roll, pitch and yaw apart.",
+            "",
+            "| W | r_err deg/100m | t_err % | angle | roll | pitch | yaw | ms/frame |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         for W, row in r["table2"].items():
+            axes = " | ".join(
+                _f(row.get(f"mean_frame_{n}_err_deg"), ".3f") for n in AXIS_NAMES.values()
+            )
             L.append(
                 f"| {W} | {_f(row['r_err_deg_100m'], '.3f')} | {_f(row['t_err_pct'])} "
-                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} "
-                f"| {_f(row.get('mean_frame_yaw_err_deg'), '.3f')} | {row['ms_per_frame']:.1f} |"
+                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} | {axes} "
+                f"| {row['ms_per_frame']:.1f} |"
             )
     else:
         L.append(
@@ -813,8 +836,8 @@ def main() -> None:
         "--classifier",
         nargs="*",
         default=None,
-        help=f"classifier checkpoints (one per axis) for Table II and row (f) (default: "
-        f"{SHIPPED_CLASSIFIER.relative_to(ROOT)} if present; none: skip them)",
+        help="classifier checkpoints (one per axis) for Table II and row (f) (default: "
+        "benchmarks/models/{roll,pitch,yaw}_classifier.pt, those present; none: skip them)",
     )
     ap.add_argument("--windows", type=int, nargs="+", default=[1, 3, 5], help="Table II windows W")
     ap.add_argument("--repeats", type=int, default=None, help="timed runs per Table I figure")
@@ -834,7 +857,7 @@ def main() -> None:
     if not Path(args.model).is_file():
         raise SystemExit(f"{args.model}: no translation model; pass --model CKPT")
     if args.classifier is None:
-        args.classifier = [str(SHIPPED_CLASSIFIER)] if SHIPPED_CLASSIFIER.is_file() else []
+        args.classifier = [str(p) for p in SHIPPED_CLASSIFIERS if p.is_file()]
     if args.rotation_model is None and SHIPPED_ROTATION.is_file():
         args.rotation_model = str(SHIPPED_ROTATION)
     report = run_benchmark(args)

@@ -37,14 +37,15 @@ from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 def eval_rotation(args) -> None:
     model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
-    print(f"{'seq':>4} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} {'yaw err':>8}")
+    print(f"{'seq':>4} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} "
+          f"{'roll':>7} {'pitch':>7} {'yaw':>7}")  # fmt: skip
     for s in args.sequences:
         log = Path(args.data) / f"{s}.mcap"
         gt = ground_truth(log, None)
-        k, err, yaw = cnn_r_gt_translation(log, model, gt, Path(args.cache_dir))
+        k, err, rpy = cnn_r_gt_translation(log, model, gt, Path(args.cache_dir))
         results.append(k)
-        print(f"{s:>4} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} "
-              f"{np.mean(yaw):>8.4f}")  # fmt: skip
+        axes = " ".join(f"{e:>7.4f}" for e in rpy.mean(axis=0))
+        print(f"{s:>4} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} {axes}")
     p = kitti_pooled(results)
     print(f"pooled r_err {p.r_err_deg_100m:.3f} deg/100m  t_err {p.t_err_pct:.2f} % "
           f"({p.num_segments} segments)")  # fmt: skip

@@ -219,15 +219,24 @@ class ClassifierRotationModel:
             out[axis] = self.probabilities(axis, prev_image, cands)
         return out
 
+    def axis_angles(
+        self, probs: dict[str, np.ndarray], window: int | None = None
+    ) -> dict[str, tuple[float, float]]:
+        """(angle, sigma) in rad of every axis with a classifier, window W (Eqs. 14-15)."""
+        return {
+            axis: window_estimate(p, self.nets[axis].config.angles_rad(), window or self.window)
+            for axis, p in probs.items()
+        }
+
     def estimate(
         self, probs: dict[str, np.ndarray], window: int | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """(R (3, 3), cov (3, 3)) from per-axis probabilities with window W (Eqs. 14-15)."""
+        """(R (3, 3), cov (3, 3)) from per-axis probabilities with window W (Eqs. 14-15); an
+        axis without a classifier turns by 0 with sigma missing_sigma_rad."""
         angle = {"x": 0.0, "y": 0.0, "z": 0.0}
         sigma = dict.fromkeys(angle, self.missing_sigma_rad)
-        for axis, p in probs.items():
-            a = self.nets[axis].config.angles_rad()
-            angle[axis], sigma[axis] = window_estimate(p, a, window or self.window)
+        for axis, (a, s) in self.axis_angles(probs, window).items():
+            angle[axis], sigma[axis] = a, s
         R = rot_z(angle["z"]) @ rot_y(angle["y"]) @ rot_x(angle["x"])
         return R, np.diag([sigma["x"] ** 2, sigma["y"] ** 2, sigma["z"] ** 2])
 

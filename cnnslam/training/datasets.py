@@ -20,9 +20,18 @@ import torch
 from torch.utils.data import Dataset
 
 from cnnslam.errors import ConfigError, InputError
-from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, rot_z, so3_log, step_motions
+from cnnslam.geometry import (
+    interpolate_poses,
+    inv_pose,
+    make_pose,
+    rot_x,
+    rot_y,
+    rot_z,
+    so3_log,
+    step_motions,
+)
 from cnnslam.io.atomic import atomic_write
-from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, mirror_columns
+from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, mirror_columns, rotated_encodings
 from cnnslam.nn.regression import OUTPUTS
 
 log = logging.getLogger(__name__)
@@ -78,25 +87,91 @@ def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Seq
     img_path, mot_path = cache_paths(path, encoder, cache_dir)
     if img_path.is_file() and mot_path.is_file():
         return Sequence(path.stem, np.load(img_path, mmap_mode="r"), np.load(mot_path))
+    images = []
+    motion = _read_log(path, lambda scan: images.append(encoder.encode_scan(scan)))
+    Path(cache_dir).mkdir(parents=True, exist_ok=True)
+    _save_npy(img_path, np.stack(images))
+    _save_npy(mot_path, motion)
+    log.info("encoded %s: %d frames -> %s", path.name, len(images), img_path)
+    return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
+
+
+def _read_log(path: Path, each_scan) -> np.ndarray:
+    """Call each_scan on every scan of a log; the motion (F, 4, 4) of each scan in the one before,
+    from the log's ground truth at the scan stamps."""
     reader = _open(path)
-    images, stamps = [], []
+    stamps = []
     for scan in reader:
-        images.append(encoder.encode_scan(scan))
+        each_scan(scan)
         stamps.append(scan.stamp_ns)
     gt = reader.ground_truth() if hasattr(reader, "ground_truth") else None
     if hasattr(reader, "close"):
         reader.close()
     if gt is None or len(gt) == 0:
         raise InputError(f"{path}: log has no ground truth to train on")
-    if len(images) < 2:
-        raise InputError(f"{path}: need at least 2 scans, found {len(images)}")
-    T = interpolate_poses(gt.stamp_ns, gt.T, np.asarray(stamps, dtype=np.int64))
-    motion = step_motions(T)
-    Path(cache_dir).mkdir(parents=True, exist_ok=True)
-    _save_npy(img_path, np.stack(images))
-    _save_npy(mot_path, motion)
-    log.info("encoded %s: %d frames -> %s", path.name, len(images), img_path)
-    return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
+    if len(stamps) < 2:
+        raise InputError(f"{path}: need at least 2 scans, found {len(stamps)}")
+    return step_motions(interpolate_poses(gt.stamp_ns, gt.T, np.asarray(stamps, dtype=np.int64)))
+
+
+@dataclass
+class Clouds:
+    """The points of every scan of one log, end to end, and the motion of each scan in the one
+    before: the roll and pitch classifiers re-encode every candidate from the points."""
+
+    name: str
+    xyz: np.ndarray  # (P, 3) float32, possibly memory-mapped
+    intensity: np.ndarray  # (P,) float32
+    ring: np.ndarray  # (P,) int16
+    offsets: np.ndarray  # (F + 1,) int64: scan f holds the points offsets[f]:offsets[f + 1]
+    motion: np.ndarray  # (F, 4, 4) float64; motion[0] is the identity
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+    def scan(self, f: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s = slice(int(self.offsets[f]), int(self.offsets[f + 1]))
+        return np.asarray(self.xyz[s]), np.asarray(self.intensity[s]), np.asarray(self.ring[s])
+
+
+CLOUD_PARTS = ("xyz", "intensity", "ring", "offsets", "motion")
+
+
+def load_clouds(path: str | Path, cache_dir: str | Path) -> Clouds:
+    """A log's points and motions, read once and cached as .npy (memory-mapped on later reads)."""
+    path = Path(path)
+    st = path.stat()
+    key = json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, "clouds"])
+    stem = Path(cache_dir) / f"{path.stem}-{hashlib.sha1(key.encode()).hexdigest()[:12]}"
+    files = {k: stem.with_suffix(f".clouds-{k}.npy") for k in CLOUD_PARTS}
+    if not all(f.is_file() for f in files.values()):
+        xyz, inten, ring = [], [], []
+
+        def keep(scan) -> None:
+            if scan.ring is None:
+                raise InputError(f"{path}: scans carry no ring indices")
+            n = len(scan)
+            xyz.append(np.asarray(scan.xyz, dtype=np.float32))
+            i = scan.intensity
+            inten.append(np.zeros(n, np.float32) if i is None else np.asarray(i, np.float32))
+            ring.append(np.asarray(scan.ring, dtype=np.int16))
+
+        motion = _read_log(path, keep)
+        parts = {
+            "xyz": np.concatenate(xyz),
+            "intensity": np.concatenate(inten),
+            "ring": np.concatenate(ring),
+            "offsets": np.r_[0, np.cumsum([len(r) for r in ring])].astype(np.int64),
+            "motion": motion,
+        }
+        Path(cache_dir).mkdir(parents=True, exist_ok=True)
+        for k in CLOUD_PARTS[:-1]:  # the motion goes last: its presence marks the cache whole
+            _save_npy(files[k], parts[k])
+        _save_npy(files["motion"], motion)
+        log.info("cached the points of %s: %d scans -> %s", path.name, len(motion), stem)
+    a = {k: np.load(f, mmap_mode="r") for k, f in files.items()}
+    return Clouds(path.stem, a["xyz"], a["intensity"], a["ring"], np.array(a["offsets"]),
+                  np.array(a["motion"]))  # fmt: skip
 
 
 ENCODED_SUFFIX = ".images.npy"
@@ -308,8 +383,8 @@ class YawClassDataset(Dataset):
     """Samples (M_{n-1}, candidates [K, 3, rings, cols], class) for the yaw classifier (III-C).
 
     Candidates are column shifts of the fine matrix M_n, so the class centres must be whole
-    cones (e.g. 57 classes over +-5.7 deg at 0.2 deg); roll/pitch classifiers need re-encoding of
-    the points for every candidate and are not trained from cached matrices.
+    cones (e.g. 57 classes over +-5.7 deg at 0.2 deg); roll and pitch candidates need the points
+    (TiltClassDataset).
 
     Training options: `uniform_classes` turns M_n by a whole number of cones so that the target
     class is drawn uniformly (a column shift is an exact turn about the vertical axis, the yaw
@@ -358,23 +433,98 @@ class YawClassDataset(Dataset):
             d = int(self.shifts[int(self.rng.integers(len(self.shifts)))] - self.shifts[c])
             cur = np.roll(cur, -d, axis=-1)
             c = int(np.argmin(np.abs(self.angles - (yaw + d * self.step))))
-        classes = np.arange(len(self.shifts))
-        if self.candidates is not None:
-            near = classes[max(c - 2, 0) : c + 3]
-            rest = self.rng.permutation(np.setdiff1d(classes, near))
-            classes = np.sort(np.r_[near, rest][: self.candidates])
+        classes = _scored_classes(self.rng, len(self.shifts), c, self.candidates)
         cands = np.stack([np.roll(cur, s, axis=-1) for s in self.shifts[classes]])
         label = int(np.searchsorted(classes, c))
         return torch.from_numpy(prev), torch.from_numpy(cands), torch.tensor(label)
 
 
+def _scored_classes(rng, n: int, c: int, k: int | None) -> np.ndarray:
+    """The classes a sample scores: all, or k of them: the true class c, its two neighbours on
+    each side (they shape the window estimate of Eqs. 14-15) and random others."""
+    classes = np.arange(n)
+    if k is None:
+        return classes
+    near = classes[max(c - 2, 0) : c + 3]
+    rest = rng.permutation(np.setdiff1d(classes, near))
+    return np.sort(np.r_[near, rest][:k])
+
+
+AXES = {"x": (0, rot_x), "y": (1, rot_y)}
+
+
+class TiltClassDataset(Dataset):
+    """Samples (M_{n-1}, candidates [K, 3, rings, cols], class) for the roll (x) or pitch (y)
+    classifier (Sec. III-C): each candidate is scan n's points turned about the axis by the
+    class angle and encoded (rotated_encodings, the function the model uses), so no cached
+    matrices serve; the points come from load_clouds.
+
+    `uniform_classes` turns both scans by a random common angle about the axis and scan n by a
+    further one, so that the target is drawn uniformly over the classes' range (KITTI's roll and
+    pitch a sweep are mostly under 0.2 deg, one class) and the tilt of the ground alone does not
+    give it away; `candidates` as in YawClassDataset.
+    """
+
+    def __init__(
+        self,
+        clouds: list[Clouds],
+        encoder: Encoder,
+        axis: str,
+        angles_rad: np.ndarray,
+        uniform_classes: bool = False,
+        candidates: int | None = None,
+        seed: int = 0,
+    ) -> None:
+        if axis not in AXES:
+            raise ConfigError(f"a tilt classifier's axis is x or y, found {axis!r}")
+        if candidates is not None and not 2 <= candidates <= len(angles_rad):
+            raise ConfigError(f"classifier candidates must be in 2..{len(angles_rad)}")
+        self.clouds, self.encoder, self.axis = clouds, encoder, axis
+        self.angles = np.asarray(angles_rad, dtype=np.float64)
+        step = self.angles[1] - self.angles[0]
+        self.range = (self.angles[0] - step / 2, self.angles[-1] + step / 2)
+        self.uniform, self.candidates = uniform_classes, candidates
+        self.rng = np.random.default_rng(seed)
+        self.index = [(i, f) for i, c in enumerate(clouds) for f in range(1, len(c))]
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        i, f = self.index[k]
+        c = self.clouds[i]
+        (prev_xyz, *prev_rest), (xyz, intensity, ring) = c.scan(f - 1), c.scan(f)
+        R = c.motion[f][:3, :3]
+        j, rot = AXES[self.axis]
+        if self.uniform:
+            # Both sensors turned by Q (so a level ground tells nothing) and sensor n by D more,
+            # chosen so that the target is uniform: points p -> Q^T p and (Q D)^T p, and the
+            # motion R -> Q^T R Q D.
+            Q = rot(self.rng.uniform(*self.range))
+            R = Q.T @ R @ Q
+            D = rot(self.rng.uniform(*self.range) - so3_log(R)[j])
+            prev_xyz = np.asarray(prev_xyz, dtype=np.float64) @ Q
+            xyz, R = np.asarray(xyz, dtype=np.float64) @ (Q @ D), R @ D
+        prev = self.encoder.encode(prev_xyz, *prev_rest)
+        label = int(np.argmin(np.abs(self.angles - so3_log(R)[j])))
+        classes = _scored_classes(self.rng, len(self.angles), label, self.candidates)
+        cands = rotated_encodings(
+            self.encoder, xyz, intensity, ring, self.axis, self.angles[classes]
+        )
+        label = int(np.searchsorted(classes, label))
+        return torch.from_numpy(prev), torch.from_numpy(cands), torch.tensor(label)
+
+
 __all__ = [
+    "Clouds",
     "PairDataset",
     "Sequence",
+    "TiltClassDataset",
     "YawClassDataset",
     "encode_log",
     "encoded_files",
     "encoded_settings",
+    "load_clouds",
     "load_encoded",
     "save_encoded",
     "log_ring_count",

@@ -35,11 +35,14 @@ from cnnslam.nn.parts import gaussian_nll
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
     ENCODED_SUFFIX,
+    Clouds,
     PairDataset,
     Sequence,
+    TiltClassDataset,
     YawClassDataset,
     encode_log,
     encoded_settings,
+    load_clouds,
     load_encoded,
     log_ring_count,
     synthetic_sequence,
@@ -196,6 +199,36 @@ def _sequences(
     return [load(p) for p in paths[0]], [load(p) for p in paths[1]]
 
 
+def _tilt(cfg: TrainConfig) -> bool:
+    """A roll or pitch classifier: it trains from the logs' points, not from matrices."""
+    return cfg.network.kind == "classifier" and cfg.network.axis != "z"
+
+
+def _clouds(
+    cfg: TrainConfig, enc: Encoder, info: distributed.DistInfo
+) -> tuple[list[Clouds], list[Clouds]]:
+    d = cfg.data
+    if d.synthetic is not None:
+        raise ConfigError("a roll or pitch classifier trains from logs, not data.synthetic")
+    root = Path(d.root)
+    paths = _expand(root, d.train, "train"), _expand(root, d.val, "val")
+    for p in paths[0] + paths[1]:
+        if _is_encoded(p):
+            raise ConfigError(
+                f"{p}: a roll or pitch classifier re-encodes every candidate from the points, "
+                "so it trains from logs (MCAP, KITTI), not from encoded matrices"
+            )
+        if not p.is_file() and not p.is_dir():
+            raise ConfigError(f"training log not found: {p}")
+    if info.is_main:  # rank 0 caches the points, the others read its cache
+        for p in paths[0] + paths[1]:
+            load_clouds(p, d.cache_dir)
+    distributed.barrier(info)
+    return [load_clouds(p, d.cache_dir) for p in paths[0]], [
+        load_clouds(p, d.cache_dir) for p in paths[1]
+    ]
+
+
 def _is_encoded(p: Path) -> bool:
     return p.name.endswith(ENCODED_SUFFIX)
 
@@ -263,11 +296,11 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     torch.set_num_threads(cfg.threads)
     _seed(cfg.seed)
     enc = _encoder(cfg)
-    train_seqs, val_seqs = _sequences(cfg, enc, info)
+    train_seqs, val_seqs = (_clouds if _tilt(cfg) else _sequences)(cfg, enc, info)
     _seed(cfg.seed)  # the same initial weights on every rank and every run
     net = build_network(_net_config(cfg, enc)).to(info.device)
     classifier = isinstance(net, Comparator)
-    train_ds, val_ds = _datasets(cfg, net, train_seqs, val_seqs)
+    train_ds, val_ds = _datasets(cfg, net, enc, train_seqs, val_seqs)
     if len(train_ds) == 0:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
     opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
@@ -380,11 +413,15 @@ def _init_all(net, path: str) -> None:
     log.info("network initialised from %s", path)
 
 
-def _datasets(cfg: TrainConfig, net, train_seqs, val_seqs):
+def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
     if isinstance(net, Comparator):
-        if net.config.axis != "z":
-            raise ConfigError("only the yaw (z) classifier trains from cached matrices")
-        a, d = net.config.angles_rad(), cfg.data
+        a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
+        if axis != "z":
+            tr = TiltClassDataset(
+                train_seqs, enc, axis, a, d.classifier_uniform_classes, d.classifier_candidates,
+                seed=cfg.seed,
+            )  # fmt: skip
+            return tr, TiltClassDataset(val_seqs, enc, axis, a)
         tr = YawClassDataset(
             train_seqs, a, d.classifier_uniform_classes, d.classifier_candidates, seed=cfg.seed
         )
@@ -510,7 +547,8 @@ def _validate(cfg, net, ds, classifier, info) -> dict:
     if classifier:
         row["val_accuracy"] = hits / len(ds)
         # W = 3 estimate against the true class centre (the quantisation itself is not counted).
-        row["val_yaw_err_deg"] = float(np.degrees(np.mean(errs)))
+        name = {"x": "roll", "y": "pitch", "z": "yaw"}[net.config.axis]
+        row[f"val_{name}_err_deg"] = float(np.degrees(np.mean(errs)))
         return row
     e, s = np.concatenate(errs), np.concatenate(sig)
     kind = net.config.kind
