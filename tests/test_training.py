@@ -483,3 +483,28 @@ def test_pitch_classifier_trains_from_log_points(tmp_path, monkeypatch):
     cfg["data"]["train"] = ["enc/a.images.npy"]
     with pytest.raises(ConfigError, match="a.images.npy.*from logs"):
         train(cfg)
+
+
+def test_intensity_augmentation_scales_or_drops_the_intensity_of_all_frames_alike():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(5, enc, seed=6)
+    x0, y0 = datasets.PairDataset([seq], 2, "t", np.ones(3))[1]
+    ds = datasets.PairDataset(
+        [seq], 2, "t", np.ones(3), seed=0, intensity_gain=2.0, intensity_drop_prob=0.3
+    )
+    gains = []
+    for _ in range(60):
+        x, y = ds[1]
+        np.testing.assert_array_equal(x[:, :2].numpy(), x0[:, :2].numpy())  # geometry kept
+        np.testing.assert_array_equal(y.numpy(), y0.numpy())  # and the motion
+        g = x[:, 2].numpy() / x0[:, 2].numpy()
+        assert np.allclose(g, g.flat[0], rtol=1e-5)  # one gain for every frame and cell
+        gains.append(float(g.flat[0]))
+    gains = np.array(gains)
+    dropped = gains == 0
+    assert 5 <= dropped.sum() <= 35
+    kept = gains[~dropped]
+    assert kept.min() >= 0.5 - 1e-6 and kept.max() <= 2.0 + 1e-6
+    assert kept.min() < 0.8 and kept.max() > 1.25  # spread over the range, both ways
+    with pytest.raises(ConfigError, match="gain"):
+        datasets.PairDataset([seq], 2, "t", np.ones(3), intensity_gain=0.5)

@@ -2,6 +2,10 @@
 """How well the simulator transfers: CNN-t on the two real KITTI scans against their ground truth.
 
 .venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir KITTI_SEQUENCE_DIR]
+    [--intensity-scales 0 0.5 2]
+
+--intensity-scales: the estimate again with the intensity channel of both scans scaled, which
+shows how much of it the network reads from the reflectance (the simulator's is not KITTI's).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--model", type=Path, default=SHIPPED_TRANSLATION)
     ap.add_argument("--seq-dir", type=Path, default=DEFAULT_SEQ)
+    ap.add_argument("--intensity-scales", type=float, nargs="*", default=[], metavar="S")
     args = ap.parse_args()
     reader = KittiOdometryReader(args.seq_dir)
     scans = list(reader)[:2]
@@ -41,6 +46,13 @@ def main() -> None:
     print(f"{'CNN sigma':12}" + "".join(f"{v:10.3f}" for v in sigma))
     err = np.linalg.norm(t - t_gt)
     print(f"error {err:.3f} m ({100 * err / np.linalg.norm(t_gt):.1f} % of the step)")
+    for k in args.intensity_scales:
+        a2, b2 = a.copy(), b.copy()
+        a2[2] *= k
+        b2[2] *= k
+        t2 = model.predict_pair(a2, b2)[0]
+        label = f"intens. x{k:g}"
+        print(f"{label:12}" + "".join(f"{v:10.3f}" for v in (*t2, np.linalg.norm(t2))))
 
 
 if __name__ == "__main__":

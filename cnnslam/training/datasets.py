@@ -307,8 +307,10 @@ class PairDataset(Dataset):
     Augmentations (training only) make the same place appear with different motions, so the
     network must read the motion from the two frames instead of recognising the place and
     recalling its speed: a frame stride s (pairs n-s, n: s times the motion), time reversal
-    (the pair swapped, the inverse motion; N = 1 only), small yaw turns of the sensor and the
-    mirror image (the world reflected in the sensor's x-z plane).
+    (the pair swapped, the inverse motion; N = 1 only), small yaw turns of the sensor, the
+    mirror image (the world reflected in the sensor's x-z plane) and the intensity channel
+    scaled by a random gain in [1/g, g] (log-uniform) or dropped, so that the geometry must
+    carry the motion too.
     """
 
     def __init__(
@@ -322,7 +324,11 @@ class PairDataset(Dataset):
         max_stride: int = 1,
         reverse_prob: float = 0.0,
         mirror_prob: float = 0.0,
+        intensity_gain: float = 1.0,
+        intensity_drop_prob: float = 0.0,
     ) -> None:
+        if intensity_gain < 1.0 or not 0.0 <= intensity_drop_prob <= 1.0:
+            raise ConfigError("intensity gain must be >= 1 and its drop probability in [0, 1]")
         self.seqs = sequences
         self.n = n_previous
         self.cols = OUTPUTS[kind]
@@ -334,6 +340,8 @@ class PairDataset(Dataset):
         self.max_stride = max(1, int(max_stride))
         self.reverse_prob = reverse_prob if n_previous == 1 else 0.0
         self.mirror_prob = mirror_prob
+        self.log_gain = np.log(intensity_gain)
+        self.intensity_drop_prob = intensity_drop_prob
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -366,6 +374,12 @@ class PairDataset(Dataset):
             target = np.r_[Rz @ target[:3], Rz @ target[3:]]
         if self.mirror_prob > 0 and self.rng.random() < self.mirror_prob:
             frames, target = mirror_columns(frames), target * MIRROR_SIGN
+        if self.log_gain > 0 or self.intensity_drop_prob > 0:
+            # Another sensor's reflectance scale, or none: the shipped CNN-t read 11 % of the
+            # distance on a test log with the intensity channel zeroed, 71 % with it doubled.
+            drop = self.rng.random() < self.intensity_drop_prob
+            gain = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
+            frames[:, 2] *= np.float32(gain)
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
 

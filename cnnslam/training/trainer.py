@@ -94,6 +94,8 @@ class DataSection(_Section):
     augment_max_stride: int = 1  # pairs (n - s, n) with s drawn in 1..this: s times the motion
     augment_reverse_prob: float = 0.0  # share of pairs swapped in time (inverse motion; N = 1)
     augment_mirror_prob: float = 0.0  # share of samples reflected left-right (y -> -y)
+    augment_intensity_gain: float = 1.0  # intensity of a sample times [1/g, g] (log-uniform)
+    augment_intensity_drop_prob: float = 0.0  # share of samples with the intensity zeroed
     # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
     # the current frame, and the candidates scored per training sample (None: all classes).
     classifier_uniform_classes: bool = False
@@ -438,6 +440,8 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         max_stride=cfg.data.augment_max_stride,
         reverse_prob=cfg.data.augment_reverse_prob,
         mirror_prob=cfg.data.augment_mirror_prob,
+        intensity_gain=cfg.data.augment_intensity_gain,
+        intensity_drop_prob=cfg.data.augment_intensity_drop_prob,
     )
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
