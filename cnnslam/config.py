@@ -38,6 +38,9 @@ class EncodingConfig(_Section):
 class ModelConfig(_Section):
     checkpoint: str | None = None  # None: the translation model shipped in cnnslam/weights
     rotation_checkpoint: str | None = None  # None: shipped rotation model (used without IMU)
+    # Without IMU: rotation classifiers (paper Sec. III-C), one checkpoint per axis; the axes
+    # they leave out from the rotation model. [] : the rotation model alone (0.3-1 s a scan more)
+    rotation_classifiers: list[str] = []
     device: str = "cpu"
     # torch intra-op threads on the CPU; 1 is fastest end to end: the reader and the map keeper
     # threads use the other core (tools/bench_pipeline.py: 18.0 scans/s with 1, 16.5 with 2)

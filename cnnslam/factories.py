@@ -51,6 +51,16 @@ def rotation_model(cfg: ModelConfig):
     )
 
 
+def classifier_rotation_model(cfg: ModelConfig):
+    """The rotation classifiers of the config (one checkpoint per axis)."""
+    from cnnslam.nn.models import ClassifierRotationModel
+
+    missing = [p for p in cfg.rotation_classifiers if not Path(p).is_file()]
+    if missing:
+        raise CheckpointError(f"{missing[0]}: no classifier there (model.rotation_classifiers)")
+    return ClassifierRotationModel.load(cfg.rotation_classifiers, threads=cfg.threads)
+
+
 def ring_filler(cfg: InputConfig):
     """A function that gives every scan a ring index (from the sensor's beam table if needed)."""
     elevations = None

@@ -134,6 +134,7 @@ class Mapper:
             self.translation_model = factories.translation_model(self.config.model)
             self.encoder = self.translation_model.encoder()
             self.rotation_model = None  # loaded on first need: logs with an IMU never pay for it
+            self.classifier = None
             self.ring_filler = factories.ring_filler(self.config.input)
             self.graph = factories.pose_graph(self.config.graph)
             self.imu_rotations = (
@@ -179,7 +180,7 @@ class Mapper:
                 with self.timer("cnn"):
                     pred = self.translation_model.push(image)
                 with self.timer("imu"):
-                    rotation = self._rotation(i, scan.stamp_ns) if i > 0 else None
+                    rotation = self._rotation(i, scan) if i > 0 else None
                 with self.timer("graph"):
                     if i == 0:
                         self.graph.add_pose(0, np.eye(4))  # anchored by the graph's prior
@@ -198,6 +199,7 @@ class Mapper:
                     step = None if i == 0 else make_pose(rotation[0], pred[0])
                     self._keep_for_map(i, scan, step)
                 self.stamps_ns.append(scan.stamp_ns)
+                self._prev_scan = scan
                 if self.progress is not None:
                     self.progress(i + 1, self._expected_scans())
         except KeyboardInterrupt:
@@ -236,18 +238,31 @@ class Mapper:
                 xyz = factories.deskew(xyz, scan.point_time, step, period_s)
             self._store.append(k, *factories.thin_scan(xyz, scan.intensity, cfg))
 
-    def _rotation(self, i: int, stamp_ns: int):
-        """Relative rotation of step i-1 -> i: IMU when it covers the step, else the network."""
-        t0 = self.stamps_ns[i - 1]
+    def _rotation(self, i: int, scan):
+        """Relative rotation of step i-1 -> i: IMU when it covers the step, else the networks."""
         if self.imu_rotations is not None:
-            result = self.imu_rotations.between(t0, stamp_ns)
+            result = self.imu_rotations.between(self.stamps_ns[i - 1], scan.stamp_ns)
             if result is not None:
                 self.rotation_source["imu"] += 1
                 return result
             self._warn("IMU gap: rotation of the step from the rotation network")
+        if not self.config.model.rotation_classifiers:
+            self.rotation_source["network"] += 1
+            return self._network_rotation()
+        # Sec. III-C: candidates of scan i's points against the fine matrix of scan i-1.
+        if self.classifier is None:
+            self.classifier = factories.classifier_rotation_model(self.config.model)
+        self.rotation_source["classifier"] += 1
+        prev = self.classifier.encoder().encode_scan(self._prev_scan)
+        probs = self.classifier.axis_probabilities(prev, scan.xyz, scan.intensity, scan.ring)
+        if len(probs) == 3:
+            return self.classifier.estimate(probs)
+        return self.classifier.estimate_with(probs, *self._network_rotation())
+
+    def _network_rotation(self):
+        """CNN-R's rotation of the newest step, from the recent encoded frames."""
         if self.rotation_model is None:
             self.rotation_model = factories.rotation_model(self.config.model)
-        self.rotation_source["network"] += 1
         n1 = self.rotation_model.n_previous + 1
         frames = list(self._recent)[-n1:]
         frames = [frames[0]] * (n1 - len(frames)) + frames  # warm-up: repeat the oldest

@@ -12,6 +12,7 @@ import pytest
 
 from cnnslam import factories
 from cnnslam.config import load_config
+from cnnslam.errors import CheckpointError
 from cnnslam.geometry import inv_pose, make_pose, rot_y, so3_exp, so3_log
 from cnnslam.io.mcap import McapReader, McapWriter
 from cnnslam.io.ply import read_ply
@@ -265,3 +266,55 @@ def test_worker_applies_in_order_and_hands_its_error_back():
     with pytest.raises(ValueError, match="bad sweep 2"):
         w.close()
     assert seen == [0, 1]  # nothing after the failure is applied
+
+
+def test_without_imu_classifiers_give_their_axes_and_cnn_r_the_rest(drive, tmp_path, monkeypatch):
+    """model.rotation_classifiers (Sec. III-C): a yaw classifier's W = 3 angle becomes each
+    step's yaw, CNN-R (here an oracle) gives roll and pitch."""
+    import torch
+
+    from cnnslam.geometry import matrix_to_rpy
+    from cnnslam.nn.checkpoint import build_network, save_checkpoint
+    from cnnslam.nn.models import ClassifierRotationModel
+
+    log, gt = drive
+    lidar_only = tmp_path / "lidar_only.mcap"
+    with McapWriter(lidar_only) as w:
+        for scan in McapReader(log):
+            w.write_scan(scan)
+    torch.manual_seed(0)
+    net = build_network(
+        {
+            "kind": "classifier",
+            "axis": "z",
+            "max_deg": 0.5,
+            "n_classes": 5,
+            "n_rings": 16,
+            "cols": 1800,
+            "channels": [4, 8],
+        }
+    )
+    ckpt = tmp_path / "yaw.pt"
+    save_checkpoint(ckpt, net, Encoder(16, 0.2).settings.to_dict())
+    overrides = {"model": {"rotation_classifiers": [str(ckpt)]}}
+    summary = _run(monkeypatch, lidar_only, gt, tmp_path / "out", overrides)
+    assert summary.rotation_source == {"classifier": N_SCANS - 1}
+    est = read_kitti_poses(tmp_path / "out" / "poses_kitti.txt")
+    model = ClassifierRotationModel.load([ckpt])
+    scans = list(McapReader(lidar_only))
+    yaws = []
+    for k in (1, 2, 10):
+        prev = model.encoder().encode_scan(scans[k - 1])
+        probs = model.axis_probabilities(prev, scans[k].xyz, scans[k].intensity, scans[k].ring)
+        want = matrix_to_rpy(
+            model.estimate_with(probs, (inv_pose(gt[k - 1]) @ gt[k])[:3, :3], np.eye(3))[0]
+        )
+        got = matrix_to_rpy((inv_pose(est[k - 1]) @ est[k])[:3, :3])
+        true = matrix_to_rpy((inv_pose(gt[k - 1]) @ gt[k])[:3, :3])
+        np.testing.assert_allclose(got, want, atol=1e-6)
+        np.testing.assert_allclose(got[:2], true[:2], atol=1e-6)  # roll and pitch from CNN-R
+        yaws.append(got[2])
+    assert abs(want[2]) <= np.radians(0.5) and len(set(np.round(yaws, 9))) > 1
+    overrides["model"]["rotation_classifiers"] = [str(tmp_path / "none.pt")]
+    with pytest.raises(CheckpointError, match="none.pt"):
+        _run(monkeypatch, lidar_only, gt, tmp_path / "out2", overrides)

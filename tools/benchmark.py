@@ -35,7 +35,6 @@ from cnnslam.geometry import (  # noqa: E402
     make_pose,
     matrix_to_rpy,
     rotation_angle,
-    rpy_to_matrix,
     step_motions,
 )
 from cnnslam.io.atomic import atomic_write  # noqa: E402
@@ -193,9 +192,7 @@ def run_classifier_r_t(streams: tuple[list, list, float], classified) -> Run:
     model, probs, cls_s = classified
     R = []
     for p, rc in zip(probs, R_cnn, strict=True):
-        rpy = dict(zip("xyz", matrix_to_rpy(rc), strict=True))
-        rpy.update({axis: a for axis, (a, _) in model.axis_angles(p, 3).items()})
-        R.append(rpy_to_matrix(rpy["x"], rpy["y"], rpy["z"]))
+        R.append(model.estimate_with(p, rc, np.eye(3), 3)[0])
     return Run(compose(t, R), seconds + cls_s, "all networks, classifiers on raw scans")
 
 

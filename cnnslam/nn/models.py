@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from cnnslam.errors import CheckpointError
-from cnnslam.geometry import rot_x, rot_y, rot_z, so3_exp
+from cnnslam.geometry import matrix_to_rpy, rpy_to_matrix, so3_exp
 from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, EncoderSettings, rotated_encodings
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
@@ -219,26 +219,29 @@ class ClassifierRotationModel:
             out[axis] = self.probabilities(axis, prev_image, cands)
         return out
 
-    def axis_angles(
-        self, probs: dict[str, np.ndarray], window: int | None = None
-    ) -> dict[str, tuple[float, float]]:
-        """(angle, sigma) in rad of every axis with a classifier, window W (Eqs. 14-15)."""
-        return {
-            axis: window_estimate(p, self.nets[axis].config.angles_rad(), window or self.window)
-            for axis, p in probs.items()
-        }
+    def estimate_with(
+        self,
+        probs: dict[str, np.ndarray],
+        R_other: np.ndarray,
+        cov_other: np.ndarray,
+        window: int | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(R, cov): the axes with a classifier from it, roll, pitch or yaw of the others from
+        another estimate (R_other, cov_other; e.g. CNN-R)."""
+        rpy = dict(zip("xyz", matrix_to_rpy(R_other), strict=True))
+        var = dict(zip("xyz", np.diag(cov_other), strict=True))
+        for axis, p in probs.items():
+            a = self.nets[axis].config.angles_rad()
+            rpy[axis], sigma = window_estimate(p, a, window or self.window)
+            var[axis] = sigma**2
+        return rpy_to_matrix(rpy["x"], rpy["y"], rpy["z"]), np.diag([var[a] for a in "xyz"])
 
     def estimate(
         self, probs: dict[str, np.ndarray], window: int | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """(R (3, 3), cov (3, 3)) from per-axis probabilities with window W (Eqs. 14-15); an
         axis without a classifier turns by 0 with sigma missing_sigma_rad."""
-        angle = {"x": 0.0, "y": 0.0, "z": 0.0}
-        sigma = dict.fromkeys(angle, self.missing_sigma_rad)
-        for axis, (a, s) in self.axis_angles(probs, window).items():
-            angle[axis], sigma[axis] = a, s
-        R = rot_z(angle["z"]) @ rot_y(angle["y"]) @ rot_x(angle["x"])
-        return R, np.diag([sigma["x"] ** 2, sigma["y"] ** 2, sigma["z"] ** 2])
+        return self.estimate_with(probs, np.eye(3), np.eye(3) * self.missing_sigma_rad**2, window)
 
     def predict(
         self, prev_image: np.ndarray, xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray
