@@ -164,6 +164,7 @@ class Mapper:
         sweep deskewed with its step's motion, thinned and kept for the map (_keep_for_map)."""
         T_prev = np.eye(4)
         self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
+        self._prev_scan = None  # the classifiers' M_{n-1} is encoded from it on demand
         self._store = None
         if self.config.output.write_map:
             self._store = factories.scan_store(self.out_dir, self.config.mapping)

@@ -39,6 +39,7 @@ from cnnslam.geometry import (  # noqa: E402
 )
 from cnnslam.io.atomic import atomic_write  # noqa: E402
 from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses  # noqa: E402
+from cnnslam.nn.classification import AXIS_NAMES  # noqa: E402
 
 log = logging.getLogger("benchmark")
 
@@ -49,7 +50,6 @@ TEST_SEQUENCES = ("08", "09", "10")
 SHIPPED_CLASSIFIERS = [
     ROOT / "benchmarks" / "models" / f"{name}_classifier.pt" for name in ("roll", "pitch", "yaw")
 ]
-AXIS_NAMES = {"x": "roll", "y": "pitch", "z": "yaw"}
 TABLE1_N = (1, 2, 3, 5, 7)
 QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m
 THREADS = 2

@@ -26,6 +26,7 @@ from cnnslam.nn.parts import N_IN
 
 # Paper Sec. III-C: (half range in degrees, number of classes) per axis.
 PAPER_CLASSES = {"x": (1.3, 13), "y": (1.3, 13), "z": (5.6, 56)}
+AXIS_NAMES = {"x": "roll", "y": "pitch", "z": "yaw"}
 
 
 @dataclass

@@ -68,16 +68,18 @@ def log_ring_count(path: str | Path) -> int:
     raise InputError(f"{path}: log holds no scans")
 
 
-def _cache_key(path: Path, encoder: Encoder) -> str:
+def _cache_stem(path: Path, cache_dir: str | Path, what) -> Path:
+    """Where a log's cache files start: its name and a hash of the log file and of `what` (the
+    encoder settings, or "clouds"), so that a changed log or encoder misses the cache."""
     st = path.stat()
-    key = json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, encoder.settings.to_dict()])
-    return hashlib.sha1(key.encode()).hexdigest()[:12]
+    key = json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, what])
+    return Path(cache_dir) / f"{path.stem}-{hashlib.sha1(key.encode()).hexdigest()[:12]}"
 
 
 def cache_paths(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> tuple[Path, Path]:
     """Where the encoded frames and motions of a log are cached."""
     path = Path(path)
-    stem = Path(cache_dir) / f"{path.stem}-{_cache_key(path, encoder)}"
+    stem = _cache_stem(path, cache_dir, encoder.settings.to_dict())
     return stem.with_suffix(".images.npy"), stem.with_suffix(".motion.npy")
 
 
@@ -140,9 +142,7 @@ CLOUD_PARTS = ("xyz", "intensity", "ring", "offsets", "motion")
 def load_clouds(path: str | Path, cache_dir: str | Path) -> Clouds:
     """A log's points and motions, read once and cached as .npy (memory-mapped on later reads)."""
     path = Path(path)
-    st = path.stat()
-    key = json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, "clouds"])
-    stem = Path(cache_dir) / f"{path.stem}-{hashlib.sha1(key.encode()).hexdigest()[:12]}"
+    stem = _cache_stem(path, cache_dir, "clouds")
     files = {k: stem.with_suffix(f".clouds-{k}.npy") for k in CLOUD_PARTS}
     if not all(f.is_file() for f in files.values()):
         xyz, inten, ring = [], [], []
@@ -162,16 +162,15 @@ def load_clouds(path: str | Path, cache_dir: str | Path) -> Clouds:
             "intensity": np.concatenate(inten),
             "ring": np.concatenate(ring),
             "offsets": np.r_[0, np.cumsum([len(r) for r in ring])].astype(np.int64),
-            "motion": motion,
+            "motion": motion,  # last: its presence marks the cache whole
         }
         Path(cache_dir).mkdir(parents=True, exist_ok=True)
-        for k in CLOUD_PARTS[:-1]:  # the motion goes last: its presence marks the cache whole
+        for k in CLOUD_PARTS:
             _save_npy(files[k], parts[k])
-        _save_npy(files["motion"], motion)
         log.info("cached the points of %s: %d scans -> %s", path.name, len(motion), stem)
     a = {k: np.load(f, mmap_mode="r") for k, f in files.items()}
-    return Clouds(path.stem, a["xyz"], a["intensity"], a["ring"], np.array(a["offsets"]),
-                  np.array(a["motion"]))  # fmt: skip
+    offsets, motion = np.array(a["offsets"]), np.array(a["motion"])
+    return Clouds(path.stem, a["xyz"], a["intensity"], a["ring"], offsets, motion)
 
 
 ENCODED_SUFFIX = ".images.npy"

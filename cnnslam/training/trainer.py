@@ -30,7 +30,7 @@ from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import Encoder
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
-from cnnslam.nn.classification import Comparator, window_estimate
+from cnnslam.nn.classification import AXIS_NAMES, Comparator, window_estimate
 from cnnslam.nn.parts import gaussian_nll
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
@@ -419,10 +419,8 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
     if isinstance(net, Comparator):
         a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
         if axis != "z":
-            tr = TiltClassDataset(
-                train_seqs, enc, axis, a, d.classifier_uniform_classes, d.classifier_candidates,
-                seed=cfg.seed,
-            )  # fmt: skip
+            u, k = d.classifier_uniform_classes, d.classifier_candidates
+            tr = TiltClassDataset(train_seqs, enc, axis, a, u, k, seed=cfg.seed)
             return tr, TiltClassDataset(val_seqs, enc, axis, a)
         tr = YawClassDataset(
             train_seqs, a, d.classifier_uniform_classes, d.classifier_candidates, seed=cfg.seed
@@ -551,8 +549,7 @@ def _validate(cfg, net, ds, classifier, info) -> dict:
     if classifier:
         row["val_accuracy"] = hits / len(ds)
         # W = 3 estimate against the true class centre (the quantisation itself is not counted).
-        name = {"x": "roll", "y": "pitch", "z": "yaw"}[net.config.axis]
-        row[f"val_{name}_err_deg"] = float(np.degrees(np.mean(errs)))
+        row[f"val_{AXIS_NAMES[net.config.axis]}_err_deg"] = float(np.degrees(np.mean(errs)))
         return row
     e, s = np.concatenate(errs), np.concatenate(sig)
     kind = net.config.kind
