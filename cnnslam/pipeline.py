@@ -180,7 +180,7 @@ class Mapper:
                     self._recent.append(image)
                 with self.timer("cnn"):
                     pred = self.translation_model.push(image)
-                with self.timer("imu"):
+                with self.timer("rotation"):  # IMU, or the networks without one
                     rotation = self._rotation(i, scan) if i > 0 else None
                 with self.timer("graph"):
                     if i == 0:
