@@ -91,6 +91,15 @@ def _run(monkeypatch, log, gt, out, overrides=None, **oracle):
     return Mapper(cfg, log, out).run()
 
 
+def _lidar_only(log, folder):
+    """A copy of the log with its scans alone (no IMU, no ground truth)."""
+    out = folder / "lidar_only.mcap"
+    with McapWriter(out) as w:
+        for scan in McapReader(log):
+            w.write_scan(scan)
+    return out
+
+
 def _ate(gt, est):
     return float(np.sqrt(np.mean(np.sum((gt[:, :3, 3] - est[:, :3, 3]) ** 2, axis=1))))
 
@@ -153,10 +162,7 @@ def test_full_imu_preintegration_mode(drive, tmp_path, monkeypatch):
 
 def test_without_imu_rotation_comes_from_the_network(drive, tmp_path, monkeypatch):
     log, gt = drive
-    lidar_only = tmp_path / "lidar_only.mcap"
-    with McapWriter(lidar_only) as w:
-        for scan in McapReader(log):
-            w.write_scan(scan)
+    lidar_only = _lidar_only(log, tmp_path)
     summary = _run(monkeypatch, lidar_only, gt, tmp_path / "out")
     assert summary.rotation_source == {"network": N_SCANS - 1}
     assert any("no IMU" in w["message"] for w in summary.warnings)
@@ -278,10 +284,7 @@ def test_without_imu_classifiers_give_their_axes_and_cnn_r_the_rest(drive, tmp_p
     from cnnslam.nn.models import ClassifierRotationModel
 
     log, gt = drive
-    lidar_only = tmp_path / "lidar_only.mcap"
-    with McapWriter(lidar_only) as w:
-        for scan in McapReader(log):
-            w.write_scan(scan)
+    lidar_only = _lidar_only(log, tmp_path)
     torch.manual_seed(0)
     net = build_network(
         {

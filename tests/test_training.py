@@ -26,6 +26,18 @@ def _cfg(tmp_path, **over):
     return cfg
 
 
+def _classifier_cfg(tmp_path, axis, max_deg, n_classes, **over):
+    """A tiny classifier on 0.2 deg matrices, one short epoch."""
+    net = {"kind": "classifier", "axis": axis, "max_deg": max_deg, "n_classes": n_classes}
+    return _cfg(
+        tmp_path,
+        network={**net, "channels": [4, 8]},
+        encoding={"resolution_deg": 0.2},
+        optim={"epochs": 1, "batch_size": 2, "max_steps_per_epoch": 2},
+        **over,
+    )
+
+
 def test_training_reduces_loss_and_writes_files(tmp_path):
     cfg = _cfg(tmp_path, optim={"epochs": 4, "loss": "mse", "lr": 2e-3})
     s = train(cfg)
@@ -178,18 +190,7 @@ def test_mirror_augmentation_reflects_frames_and_motion():
 
 
 def test_yaw_classifier_trains_on_fine_matrices(tmp_path):
-    cfg = _cfg(
-        tmp_path,
-        network={
-            "kind": "classifier",
-            "axis": "z",
-            "max_deg": 0.5,
-            "n_classes": 5,
-            "channels": [4, 8],
-        },  # fmt: skip
-        encoding={"resolution_deg": 0.2},
-        optim={"epochs": 1, "batch_size": 2, "max_steps_per_epoch": 2},
-    )
+    cfg = _classifier_cfg(tmp_path, "z", 0.5, 5)
     cfg["data"]["synthetic"]["frames"] = 4
     s = train(cfg)
     assert 0.0 <= s["history"][0]["val_accuracy"] <= 1.0
@@ -449,16 +450,11 @@ def test_pitch_classifier_trains_from_log_points(tmp_path, monkeypatch):
     from cnnslam.nn.models import ClassifierRotationModel
 
     log, _ = _tilt_log(tmp_path, monkeypatch, rot_y, np.radians(0.4))
-    cfg = _cfg(
+    cfg = _classifier_cfg(
         tmp_path,
-        network={
-            "kind": "classifier",
-            "axis": "y",
-            "max_deg": 1.3,
-            "n_classes": 13,
-            "channels": [4, 8],
-        },
-        encoding={"resolution_deg": 0.2},
+        "y",
+        1.3,
+        13,
         data={
             "synthetic": None,
             "root": str(tmp_path),
@@ -468,7 +464,6 @@ def test_pitch_classifier_trains_from_log_points(tmp_path, monkeypatch):
             "classifier_uniform_classes": True,
             "classifier_candidates": 4,
         },
-        optim={"epochs": 1, "batch_size": 2, "max_steps_per_epoch": 2},
     )
     s = train(cfg)
     assert s["train_samples"] == 3 and 0.0 <= s["history"][0]["val_pitch_err_deg"] < 1.3
