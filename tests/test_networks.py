@@ -161,3 +161,22 @@ def test_factored_head_at_full_rank_is_the_same_network_and_lower_rank_is_smalle
         small.factored(2)
     with pytest.raises(ValueError, match="fc_rank"):
         OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12, fc_rank=13))
+
+
+@pytest.mark.parametrize("rank", [0, 3])
+def test_a_network_grown_to_more_pairs_gives_its_outputs_until_trained(rank):
+    torch.manual_seed(4)
+    cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, fc_rank=rank)
+    net = OdometryNet(cfg).eval()
+    big = net.with_previous(4).eval()
+    assert big.config.n_previous == 4 and big.config.fc_rank == rank
+    assert big.head[2].weight.shape[1] == 2 * net.head[2].weight.shape[1]
+    x = torch.randn(2, 5, 3, 16, 360)  # frames n-4..n; the old network sees n-2..n
+    torch.testing.assert_close(big(x)[0], net(x[:, 2:])[0], rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(big(x)[1], net(x[:, 2:])[1], rtol=1e-5, atol=1e-6)
+    # The frames n-4 and n-3 matter once the new columns are nonzero.
+    with torch.no_grad():
+        big.head[2].weight[:, -1] += 1.0
+    assert not torch.allclose(big(x)[0], net(x[:, 2:])[0])
+    with pytest.raises(ValueError, match="grow, not shrink"):
+        net.with_previous(1)

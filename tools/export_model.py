@@ -8,6 +8,8 @@ prints the largest change it makes to the outputs on a random input, to check it
 --fc-rank R stores the first fully connected layer (nearly all the weights) as its best rank-R
 product (SVD): a regression network of a few MB. The change to the outputs is printed too;
 fine-tune the factored file (init_from, network.fc_rank: R) when it matters.
+--n-previous N grows a regression network to N previous frames; the new pairs' weights start at
+zero, so the file gives the old outputs until fine-tuned (init_from, network.n_previous: N).
 """
 
 from __future__ import annotations
@@ -28,9 +30,19 @@ def main() -> None:
     ap.add_argument("--recipe", default="configs/train/default.yaml", help="recorded in the meta")
     ap.add_argument("--half", action="store_true", help="store float16 weights")
     ap.add_argument("--fc-rank", type=int, default=0, help="factor the first FC layer to rank R")
+    ap.add_argument("--n-previous", type=int, default=0, help="grow to N previous frames")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
+    meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
+    if (args.fc_rank or args.n_previous) and not isinstance(net, OdometryNet):
+        raise SystemExit(f"{args.checkpoint}: --fc-rank, --n-previous: for regression networks")
+    if args.n_previous:
+        try:
+            net = net.with_previous(args.n_previous)
+        except ValueError as e:
+            raise SystemExit(f"{args.checkpoint}: {e}") from None
+        print(f"grown to N = {args.n_previous}: the new pairs' weights are zero")
     c = net.config
     # One random input for both checks: N+1 frames, or a classifier's M_{n-1} and 4 candidates.
     if isinstance(net, OdometryNet):
@@ -47,8 +59,6 @@ def main() -> None:
         return out[0] if isinstance(out, tuple) else out  # regression: the mean
 
     if args.fc_rank:
-        if not isinstance(net, OdometryNet):
-            raise SystemExit(f"{args.checkpoint}: --fc-rank is for regression networks")
         try:
             small = net.factored(args.fc_rank)
         except ValueError as e:

@@ -88,6 +88,21 @@ class OdometryNet(nn.Module):
         out.load_state_dict(state)
         return out
 
+    def with_previous(self, n_previous: int) -> OdometryNet:
+        """A copy that takes n_previous >= N pairs and, until trained, gives this network's
+        outputs: the first fully connected layer's columns for the new pairs k = N+1.. (the
+        features are concatenated k = 1..N, so they come last) start at zero."""
+        n_old = self.config.n_previous
+        if n_previous < n_old:
+            raise ValueError(f"the network takes N = {n_old} pairs; it can grow, not shrink")
+        out = OdometryNet(NetConfig(**{**self.config.to_dict(), "n_previous": int(n_previous)}))
+        state = self.state_dict()
+        w = state["head.2.weight"]
+        pad = w.new_zeros(w.shape[0], w.shape[1] // n_old * (n_previous - n_old))
+        state["head.2.weight"] = torch.cat([w, pad], dim=1)
+        out.load_state_dict(state)
+        return out
+
     def output_scale(self) -> torch.Tensor:
         """Multipliers from physical units (m, rad) to the scaled outputs."""
         c = self.config
