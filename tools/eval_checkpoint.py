@@ -5,10 +5,10 @@
 
 CNN-t (the paper's protocol): poses T_n = T_{n-1} [R_gt | t_cnn], scored with the official KITTI
 metric per sequence and pooled, plus the path-length ratio (predicted / true distance: a scale
-bias shows here first) and the per-frame translation error. CNN-R: T_n = T_{n-1} [R_cnn | t_gt],
-the KITTI rotation error and the per-frame angle error. Quick (cached encodings, a few seconds),
-for use during training. --mirror: each estimate the mean over the frames and their mirror image
-(config model.mirror_average).
+bias shows here first), the per-frame translation error and its mean per axis (the bias).
+CNN-R: T_n = T_{n-1} [R_cnn | t_gt], the KITTI rotation error and the per-frame angle error.
+Quick (cached encodings, a few seconds), for use during training. --mirror: each estimate the
+mean over the frames and their mirror image (config model.mirror_average).
 """
 
 from __future__ import annotations
@@ -67,8 +67,9 @@ def main() -> None:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
-    head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m")
-    print(" ".join(f"{h:>{w}}" for h, w in zip(head, (4, 6, 8, 7, 9, 11), strict=True)))
+    head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m")
+    widths = (4, 6, 8, 7, 9, 11, 22)
+    print(" ".join(f"{h:>{w}}" for h, w in zip(head, widths, strict=True)))
     for s in args.sequences:
         log = Path(args.data) / f"{s}.mcap"
         gt = ground_truth(log, None)
@@ -79,10 +80,12 @@ def main() -> None:
         step_est = np.linalg.inv(est[:-1]) @ est[1:]
         d_gt = np.linalg.norm(step_gt[:, :3, 3], axis=1)
         d_est = np.linalg.norm(step_est[:, :3, 3], axis=1)
-        frame = np.linalg.norm(step_est[:, :3, 3] - step_gt[:, :3, 3], axis=1).mean()
+        diff = step_est[:, :3, 3] - step_gt[:, :3, 3]
+        frame = np.linalg.norm(diff, axis=1).mean()
+        bias = " ".join(f"{b:+.3f}" for b in diff.mean(axis=0))  # a scene's systematic error
         print(
             f"{s:>4} {len(gt):>6} {k.t_err_pct:>8.2f} {k.r_err_deg_100m:>7.3f} "
-            f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f}"
+            f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f} {bias:>22}"
         )
     p = kitti_pooled(results)
     print(f"pooled t_err {p.t_err_pct:.2f} %  r_err {p.r_err_deg_100m:.3f} deg/100m "

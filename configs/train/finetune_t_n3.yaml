@@ -32,9 +32,9 @@ data:
   augment_intensity_gain: 1.5
   augment_intensity_drop_prob: 0.1
 optim:
-  epochs: 9
+  epochs: 10
   max_steps_per_epoch: 400
-  max_minutes: 75      # a CPU budget (2 cores); N = 3 costs 1.5x the N = 2 step
+  max_minutes: 85      # a CPU budget (2 cores); N = 3 costs 1.5x the N = 2 step
   batch_size: 32
   lr: 0.0002
   lr_schedule: cosine
