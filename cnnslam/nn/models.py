@@ -24,6 +24,7 @@ import torch
 from cnnslam.errors import CheckpointError
 from cnnslam.geometry import matrix_to_rpy, rpy_to_matrix, so3_exp
 from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, EncoderSettings, rotated_encodings
+from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
 from cnnslam.nn.regression import OUTPUTS, OdometryNet
@@ -45,6 +46,7 @@ class _RegressionModel:
             )
         if threads:
             torch.set_num_threads(threads)
+        reuse_large_blocks()
         self.net = net.eval()
         self.settings = EncoderSettings(**encoder)
         first = 3 if (kind == "Rt" and self._part == "R") else 0
@@ -175,6 +177,7 @@ class ClassifierRotationModel:
     ) -> None:
         if threads:
             torch.set_num_threads(threads)
+        reuse_large_blocks()  # the candidates' activations are large
         self.nets = {a: n.eval() for a, n in nets.items()}
         self.settings = EncoderSettings(**encoder)
         self._encoder = Encoder.from_settings(self.settings)

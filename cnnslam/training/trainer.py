@@ -29,6 +29,7 @@ from cnnslam.config import read_yaml_mapping, validate
 from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoding import Encoder
+from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
 from cnnslam.nn.classification import AXIS_NAMES, Comparator, window_estimate
 from cnnslam.nn.parts import gaussian_nll
@@ -296,6 +297,7 @@ def train(config: dict | str | Path | TrainConfig, callback=None) -> dict:
 
 def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     torch.set_num_threads(cfg.threads)
+    reuse_large_blocks()  # half a CPU step's time went to page faults without it
     _seed(cfg.seed)
     enc = _encoder(cfg)
     train_seqs, val_seqs = (_clouds if _tilt(cfg) else _sequences)(cfg, enc, info)
