@@ -2,7 +2,9 @@
 # (the paper's error falls with N, Table I; it ships N = 5). The pair (n, n-3) sees three times
 # the motion of (n, n-1), so slow frames, where the N = 2 model read simulated 08 0.1 m a frame
 # short, carry more signal. The new pair's weights start at zero, so training starts from the
-# N = 2 model's outputs. In order:
+# N = 2 model's outputs. Result (session 8; 59 min, 14 of them the first epoch, run before
+# nn/allocator.py): pooled t_err 5.03 % against the N = 2 model's 4.81 % (mean error a frame
+# 0.093 against 0.090 m): not shipped. In order:
 #   (the N = 2 model: cnnslam/weights/cnn_t.pt of commit 6e65ed5, see its recipe)
 #   python tools/export_model.py cnnslam/weights/cnn_t.pt runs/cnn-t-n3-init.pt --n-previous 3 \
 #       --recipe configs/train/finetune_t_n3.yaml
