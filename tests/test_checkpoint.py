@@ -87,10 +87,6 @@ def test_classifier_checkpoint(tmp_path):
 def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
     """tools/export_model.py --half on a regression network and on a rotation classifier: the
     shipped file loads, holds float16 weights and the recipe, and gives nearly the same outputs."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
     torch.manual_seed(0)
     if kind == "regression":
         net, enc = _net(n_previous=1), ENC
@@ -101,9 +97,7 @@ def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
         inputs = (torch.rand(2, 3, 16, 1800) * 3, torch.rand(2, 5, 3, 16, 1800) * 3)
     src, dst = tmp_path / "last.pt", tmp_path / "shipped.pt"
     save_checkpoint(src, net, enc, {"epoch": 1})
-    tool = Path(__file__).resolve().parents[1] / "tools" / "export_model.py"
-    cmd = [sys.executable, str(tool), str(src), str(dst), "--half", "--recipe", "configs/x.yaml"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    done = _export(src, dst, "--half", "--recipe", "configs/x.yaml")
     assert done.returncode == 0, done.stderr
     blob = torch.load(dst, weights_only=True)
     assert all(
@@ -120,30 +114,31 @@ def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
 def test_export_tool_grows_a_regression_network_and_refuses_to_shrink_it(tmp_path):
     """--n-previous 3 on an N = 1 file: an N = 3 network with the old outputs (float32, so the
     float16 flag of the source is dropped); --n-previous on a classifier or to a smaller N fails."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
     torch.manual_seed(1)
     net = _net(n_previous=1)
     src, dst = tmp_path / "last.pt", tmp_path / "n3.pt"
     save_checkpoint(src, net, ENC, {"epoch": 1, "weights_dtype": "float16"})
-    tool = Path(__file__).resolve().parents[1] / "tools" / "export_model.py"
-
-    def export(*flags, source=src):
-        cmd = [sys.executable, str(tool), str(source), str(dst), *flags]
-        return subprocess.run(cmd, capture_output=True, text=True)
-
-    done = export("--n-previous", "3")
+    done = _export(src, dst, "--n-previous", "3")
     assert done.returncode == 0, done.stderr
     grown, ckpt = load_network(dst)
     assert grown.config.n_previous == 3 and "weights_dtype" not in ckpt.meta
     x = torch.rand(2, 4, 3, 16, 360) * 3
     with torch.no_grad():
         torch.testing.assert_close(grown.eval()(x)[0], net.eval()(x[:, 2:])[0])
-    done = export("--n-previous", "2", source=dst)  # 3 -> 2
+    done = _export(dst, dst, "--n-previous", "2")  # 3 -> 2
     assert done.returncode != 0 and "grow, not shrink" in done.stderr
     cls = Comparator(ClassifierConfig(n_rings=16, cols=1800, n_classes=5, max_deg=0.5))
     save_checkpoint(src, cls, {**ENC, "resolution_deg": 0.2}, {"epoch": 1})
-    done = export("--n-previous", "3")
+    done = _export(src, dst, "--n-previous", "3")
     assert done.returncode != 0 and "for regression networks" in done.stderr
+
+
+def _export(src, dst, *flags):
+    """tools/export_model.py SRC DST FLAGS in a fresh interpreter."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "tools" / "export_model.py"
+    cmd = [sys.executable, str(tool), str(src), str(dst), *flags]
+    return subprocess.run(cmd, capture_output=True, text=True)
