@@ -48,7 +48,7 @@ TEST_SEQUENCES = ("08", "09", "10")
 # The classifiers of Table II and row (f), one per axis (benchmarks/models/README.md), kept with
 # the report.
 SHIPPED_CLASSIFIERS = [
-    ROOT / "benchmarks" / "models" / f"{name}_classifier.pt" for name in ("roll", "pitch", "yaw")
+    ROOT / "benchmarks" / "models" / f"{name}_classifier.pt" for name in AXIS_NAMES.values()
 ]
 TABLE1_N = (1, 2, 3, 5, 7)
 QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m

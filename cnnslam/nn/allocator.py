@@ -12,28 +12,25 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import logging
 
 log = logging.getLogger(__name__)
 
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # malloc.h
 LIMIT = 1 << 30
-_done: bool | None = None
 
 
+@functools.cache  # once per process
 def reuse_large_blocks() -> bool:
-    """Raise glibc's mmap and trim thresholds to LIMIT, once per process. False where the C
-    library is not glibc (macOS, musl): the setting is a speed-up, never required."""
-    global _done
-    if _done is None:
-        _done = False
-        try:
-            libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-            mallopt = libc.mallopt
-        except (OSError, AttributeError):
-            return False
-        mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-        _done = bool(mallopt(_M_MMAP_THRESHOLD, LIMIT)) and bool(mallopt(_M_TRIM_THRESHOLD, LIMIT))
-        if not _done:
-            log.debug("mallopt refused the thresholds; large blocks come from mmap")
-    return _done
+    """Raise glibc's mmap and trim thresholds to LIMIT. False where the C library is not glibc
+    (macOS, musl): the setting is a speed-up, never required."""
+    try:
+        mallopt = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    done = bool(mallopt(_M_MMAP_THRESHOLD, LIMIT)) and bool(mallopt(_M_TRIM_THRESHOLD, LIMIT))
+    if not done:
+        log.debug("mallopt refused the thresholds; large blocks come from mmap")
+    return done
