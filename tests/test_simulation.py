@@ -252,6 +252,27 @@ def test_tilted_mount_gives_the_motion_a_vertical_part():
     np.testing.assert_allclose(step[:3, 3], [np.cos(pitch), 0, np.sin(pitch)], atol=1e-9)
 
 
+def test_climbing_adds_a_steady_vertical_rate_and_the_drive_records_it(tmp_path):
+    from cnnslam.lidar.encoding import Encoder
+    from cnnslam.simulation.log import simulate_encoded
+
+    T = np.tile(np.eye(4), (30, 1, 1))
+    T[:, 0, 3] = np.arange(30) * 1.0
+    P = Trajectory(T, 0.1).climbing(1.5).poses(np.array([1.0, 1.1, 2.0]))
+    step = inv_pose(P[0]) @ P[1]
+    np.testing.assert_allclose(step[:3, 3], [1.0, 0.0, 0.15], atol=1e-9)
+    np.testing.assert_allclose(P[2, :3, :3], np.eye(3), atol=1e-12)  # orientation unchanged
+    # A drive with climb_mps: one seeded rate in +-climb_mps for the whole drive.
+    args = {"world": "urban", "sensor": "vlp16", "seconds": 1.5, "seed": 3}
+    meta = simulate_encoded(tmp_path / "c", Encoder(16), climb_mps=2.0, **args)
+    flat = np.load(tmp_path / "c.motion.npy")
+    rate = np.random.default_rng([3, 4]).uniform(-1, 1) * 2.0
+    assert meta["climb_mps"] == 2.0 and abs(rate) > 0.2
+    np.testing.assert_allclose(flat[1:, 2, 3], rate * 0.1, atol=0.01)
+    with pytest.raises(SimulationError, match="climb_mps"):
+        simulate_encoded(tmp_path / "d", Encoder(16), climb_mps=-1.0, **args)
+
+
 def _steps(traj: Trajectory, seconds: float) -> tuple[np.ndarray, np.ndarray]:
     P = traj.poses(np.arange(0.0, seconds, 0.1))
     M = np.linalg.inv(P[:-1]) @ P[1:]

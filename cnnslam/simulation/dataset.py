@@ -31,10 +31,11 @@ _SEQ_KEYS = {
     "start_scan",
     "mount_tilt_deg",
     "drive_style",
+    "climb_mps",
 }
 _CHUNK_KEYS = {"prefix", "split", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
                "worlds", "seed", "sensor", "moving_objects", "mount_tilt_deg",
-               "drive_style"}  # fmt: skip
+               "drive_style", "climb_mps"}  # fmt: skip
 
 
 def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
@@ -57,7 +58,8 @@ def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
         prefix, seed0 = str(c.get("prefix", f"c{k}")), int(c.get("seed", 1000 * (k + 1)))
         base = {
             key: c[key]
-            for key in ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style")
+            for key in ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style",
+                        "climb_mps")  # fmt: skip
             if key in c
         }
         if c.get("trajectory") is not None:

@@ -51,6 +51,7 @@ class _Drive:
         start_scan: int = 0,
         mount_tilt_deg: float = 0.0,
         drive_style: str = "drive",
+        climb_mps: float = 0.0,
     ) -> None:
         check_world(world)
         model = get_sensor(sensor)
@@ -81,6 +82,10 @@ class _Drive:
             traj = car_trajectory(
                 n_scans * period + 1.0, seed, model.mount_height_m, style=drive_style
             )
+        if climb_mps < 0:
+            raise SimulationError(f"climb_mps must be >= 0, got {climb_mps}")
+        if climb_mps:
+            traj = traj.climbing(np.random.default_rng([seed, 4]).uniform(-1, 1) * climb_mps)
         if mount_tilt_deg:
             # A sensor mounted with a small roll and pitch: its motion gains a vertical part.
             roll, pitch = np.deg2rad(
@@ -123,16 +128,18 @@ def simulate_log(
     start_scan: int = 0,
     mount_tilt_deg: float = 0.0,
     drive_style: str = "drive",
+    climb_mps: float = 0.0,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
 
     start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
     random roll and pitch of up to this many degrees (seeded); drive_style: the random drive's
-    kind (motion.car_trajectory: "drive" or "turns").
+    kind (motion.car_trajectory: "drive" or "turns"); climb_mps: a steady vertical velocity of up
+    to this many m/s added to the path (seeded; the world's road follows it).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
-        T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style,
+        T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps,
     )  # fmt: skip
     model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
     n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
@@ -205,6 +212,7 @@ def simulate_encoded(
     start_scan: int = 0,
     mount_tilt_deg: float = 0.0,
     drive_style: str = "drive",
+    climb_mps: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
     **_: object,
 ) -> dict:
@@ -218,7 +226,7 @@ def simulate_encoded(
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
-        None, True, True, start_scan, mount_tilt_deg, drive_style,
+        None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps,
     )  # fmt: skip
     images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
     for k in range(drive.n_scans):
@@ -236,6 +244,7 @@ def simulate_encoded(
         "start_scan": start_scan,
         "mount_tilt_deg": mount_tilt_deg,
         "drive_style": drive_style,
+        "climb_mps": climb_mps,
     }
     save_encoded(out_stem, images, step_motions(drive.T_gt), meta)
     return meta
