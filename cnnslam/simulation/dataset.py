@@ -38,6 +38,10 @@ _CHUNK_KEYS = {"prefix", "split", "trajectory", "seconds", "count", "chunk_scans
                "drive_style", "climb_mps"}  # fmt: skip
 
 
+# What a chunk block passes on to each of its drives as it is.
+_CHUNK_SHARED = ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps")
+
+
 def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
     """Short drives, each through its own seeded world: many places for training (see README).
 
@@ -56,12 +60,7 @@ def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
         worlds = c.get("worlds") or ["urban"]
         worlds = [worlds] if isinstance(worlds, str) else list(worlds)
         prefix, seed0 = str(c.get("prefix", f"c{k}")), int(c.get("seed", 1000 * (k + 1)))
-        base = {
-            key: c[key]
-            for key in ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style",
-                        "climb_mps")  # fmt: skip
-            if key in c
-        }
+        base = {key: c[key] for key in _CHUNK_SHARED if key in c}
         if c.get("trajectory") is not None:
             from cnnslam.io.trajectory import read_kitti_poses
 
