@@ -47,6 +47,11 @@ def test_hand_computed_cells_and_interpolation():
     assert not m[:, 1].any()  # a ring without points stays 0
 
 
+def test_a_scan_without_points_is_all_zero_like_an_empty_ring():
+    m = Encoder(16).encode(np.zeros((0, 3)), np.zeros(0), np.zeros(0, np.int64))
+    assert m.shape == (3, 16, 360) and m.dtype == np.float32 and not m.any()
+
+
 def test_wrap_around_interpolation_weights():
     m = np.zeros((1, 1, 6), np.float32)
     filled = np.zeros((1, 6), bool)

@@ -262,11 +262,11 @@ def test_climbing_adds_a_steady_vertical_rate_and_the_drive_records_it(tmp_path)
     step = inv_pose(P[0]) @ P[1]
     np.testing.assert_allclose(step[:3, 3], [1.0, 0.0, 0.15], atol=1e-9)
     np.testing.assert_allclose(P[2, :3, :3], np.eye(3), atol=1e-12)  # orientation unchanged
-    # A drive with climb_mps: one seeded rate in +-climb_mps for the whole drive.
+    # A drive with climb_mps: one seeded rate in 0..climb_mps for the whole drive.
     args = {"world": "urban", "sensor": "vlp16", "seconds": 1.5, "seed": 3}
     meta = simulate_encoded(tmp_path / "c", Encoder(16), climb_mps=2.0, **args)
     flat = np.load(tmp_path / "c.motion.npy")
-    rate = np.random.default_rng([3, 4]).uniform(-1, 1) * 2.0
+    rate = np.random.default_rng([3, 4]).uniform(0, 1) * 2.0
     assert meta["climb_mps"] == 2.0 and abs(rate) > 0.2
     np.testing.assert_allclose(flat[1:, 2, 3], rate * 0.1, atol=0.01)
     with pytest.raises(SimulationError, match="climb_mps"):

@@ -111,7 +111,9 @@ class Encoder:
         inv = np.divide(1.0, count, out=np.zeros(size), where=filled)
         out = np.empty((N_CHANNELS, size), dtype=np.float32)
         out[0] = np.bincount(flat, weights=z, minlength=size) * (inv / s.height_norm_m)
-        mean_depth = np.bincount(flat, weights=np.maximum(depth, s.min_depth_m), minlength=size)
+        # float64 also for a scan with no points, for which bincount returns integers.
+        weights = np.maximum(depth, s.min_depth_m)
+        mean_depth = np.bincount(flat, weights=weights, minlength=size).astype(np.float64)
         mean_depth *= inv
         out[1] = np.log(mean_depth, out=mean_depth, where=filled)
         out[2] = np.bincount(flat, weights=intensity, minlength=size) * inv

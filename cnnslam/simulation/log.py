@@ -85,7 +85,9 @@ class _Drive:
         if climb_mps < 0:
             raise SimulationError(f"climb_mps must be >= 0, got {climb_mps}")
         if climb_mps:
-            traj = traj.climbing(np.random.default_rng([seed, 4]).uniform(-1, 1) * climb_mps)
+            # Rising only: the road follows the path where the car moves, so one that sank while
+            # standing would end up under it.
+            traj = traj.climbing(np.random.default_rng([seed, 4]).uniform(0, 1) * climb_mps)
         if mount_tilt_deg:
             # A sensor mounted with a small roll and pitch: its motion gains a vertical part.
             roll, pitch = np.deg2rad(
@@ -134,8 +136,8 @@ def simulate_log(
 
     start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
     random roll and pitch of up to this many degrees (seeded); drive_style: the random drive's
-    kind (motion.car_trajectory: "drive" or "turns"); climb_mps: a steady vertical velocity of up
-    to this many m/s added to the path (seeded; the world's road follows it).
+    kind (motion.car_trajectory: "drive" or "turns"); climb_mps: the drive rises at a steady rate of
+    up to this many m/s (seeded; the world's road follows it where the car moves).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,

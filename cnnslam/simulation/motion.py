@@ -82,8 +82,8 @@ class Trajectory:
         return Trajectory(self._T[2 : 2 + self.n] @ np.asarray(M, float), self.dt_s, self.t0_s)
 
     def climbing(self, rate_mps: float) -> Trajectory:
-        """This path with a steady vertical velocity added: z(t) + rate t (ramps, and the
-        vertical drift of a ground truth such as KITTI 08's first 100 poses, 0.18 m a scan)."""
+        """This path with a steady vertical velocity added, z(t) + rate t: ramps, and the vertical
+        drift of a ground truth such as KITTI 08's (its first 100 poses rise 0.18 m a scan)."""
         T = self._T[2 : 2 + self.n].copy()
         T[:, 2, 3] += rate_mps * (self.t0_s + self.dt_s * np.arange(self.n))
         return Trajectory(T, self.dt_s, self.t0_s)

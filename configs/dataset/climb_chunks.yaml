@@ -1,6 +1,7 @@
-# Vertical motion for CNN-t: the LiDAR climbs or sinks at a steady rate of up to 2 m/s (0.2 m a
-# scan), the road under it following (ramps; the test log 08 follows KITTI 08's ground truth,
-# whose first 100 poses rise 0.18 m a scan, also while the car stands). The other training sets
+# Vertical motion for CNN-t: the LiDAR rises at a steady rate of up to 2 m/s (0.2 m a scan),
+# the road under it following where the car moves (ramps; the test log 08 follows KITTI 08's
+# ground truth, whose first 100 poses rise 0.18 m a scan, also while the car stands). Rising
+# only: a car sinking while it stands would go under its road. The other training sets
 # hold |z| > 0.1 m a scan in under 3 % of their scans. Pieces of the real KITTI 00-07 speed and
 # turn profiles plus random drives (with stops), a third of them with a tilted mount; new seeds.
 #   cnnslam dataset configs/dataset/climb_chunks.yaml -o data/enc-climb --encoded 1.0 [--shard 0/2]
