@@ -503,3 +503,40 @@ def test_intensity_augmentation_scales_or_drops_the_intensity_of_all_frames_alik
     assert kept.min() < 0.8 and kept.max() > 1.25  # spread over the range, both ways
     with pytest.raises(ConfigError, match="gain"):
         datasets.PairDataset([seq], 2, "t", np.ones(3), intensity_gain=0.5)
+
+
+def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path):
+    from cnnslam.nn.checkpoint import load_checkpoint
+
+    def params(path):
+        sd = load_checkpoint(path).state_dict
+        return {k: v for k, v in sd.items() if "running" not in k and "num_batches" not in k}
+
+    # One step: the weights after it are the reference. A decay near 1 keeps the average there
+    # (the first update copies the weights), a decay near 0 follows the weights to the end.
+    one = _cfg(tmp_path / "one", optim={"epochs": 1, "max_steps_per_epoch": 1, "loss": "mse"})
+    train(one)
+    first = params(tmp_path / "one" / "run" / "last.pt")
+    runs = {}
+    slow = 1.0 - 1e-12
+
+    def averaged(name, decay, epochs=1, **over):
+        optim = {"epochs": epochs, "max_steps_per_epoch": 4, "loss": "mse", "ema_decay": decay}
+        return train(_cfg(tmp_path / name, optim=optim, **over))
+
+    for name, decay in (("slow", slow), ("fast", 1e-12)):
+        s = averaged(name, decay)
+        assert "ema_val_t_err_m" in s["history"][0] and "val_t_err_m" in s["history"][0]
+        runs[name] = tmp_path / name / "run"
+    last = params(runs["slow"] / "last.pt")
+    for k, v in params(runs["slow"] / "ema.pt").items():
+        torch.testing.assert_close(v, first[k], atol=1e-6, rtol=0)
+    assert any(not torch.allclose(last[k], first[k]) for k in first)  # the weights moved on
+    for k, v in params(runs["fast"] / "ema.pt").items():
+        torch.testing.assert_close(v, params(runs["fast"] / "last.pt")[k], atol=1e-6, rtol=0)
+    # Resumed, the average goes on from ema.pt: with the slow decay it stays where it was.
+    assert len(averaged("slow", slow, epochs=2, output={"resume": True})["history"]) == 2
+    for k, v in params(runs["slow"] / "ema.pt").items():
+        torch.testing.assert_close(v, first[k], atol=1e-6, rtol=0)
+    with pytest.raises(ConfigError, match="ema_decay"):
+        load_train_config({"optim": {"ema_decay": 1.0}})

@@ -2,8 +2,9 @@
 """train(config) -> summary: the paper's networks on cached encodings, also under torchrun.
 
 Per epoch: a CSV row of losses and validation errors, checkpoints last.pt and best.pt (weights,
-network config, encoder settings, metadata); `resume: true` continues from last.pt. Only rank 0
-writes files. The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
+network config, encoder settings, metadata), with optim.ema_decay also ema.pt (the moving average
+of the weights); `resume: true` continues from last.pt (and ema.pt). Only rank 0 writes files.
+The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ from typing import Literal
 import numpy as np
 import torch
 import yaml
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 from torch.nn.parallel import DistributedDataParallel
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from torch.utils.data import DataLoader, DistributedSampler, Subset
 
 from cnnslam.config import read_yaml_mapping, validate
@@ -118,6 +120,10 @@ class OptimSection(_Section):
     bf16: bool = False  # CPU/GPU autocast to bfloat16 in the forward pass (about 2x on AVX512-BF16)
     bn_batches: int = 50  # BatchNorm statistics re-estimated on this many batches an epoch
     max_minutes: float | None = None  # wall budget: the epoch running when it is spent is the last
+    # > 0: an exponential moving average of the weights, updated every step with this decay,
+    # BatchNorm re-estimated under it, validated (CSV columns ema_*) and written as ema.pt. At
+    # a low learning rate the scale a network reads still moves by a few % from epoch to epoch.
+    ema_decay: float = Field(0.0, ge=0.0, lt=1.0)
 
 
 class OutputSection(_Section):
@@ -317,6 +323,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     if cfg.init_from and fresh:
         _init_all(net, cfg.init_from)
     start, best, history = _resume(cfg, net, opt, out)
+    ema = _ema(cfg, net, out, resumed=start > 0)
     t_begin = time.perf_counter()
     model = net
     if info.enabled:
@@ -343,9 +350,14 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         gen.manual_seed(cfg.seed + epoch)
         t0 = time.perf_counter()
         use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
-        tr = _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch)
+        tr = _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch)
         recalibrate_batch_norm(net, train_ds, cfg.optim.bn_batches, cfg.optim.batch_size, epoch)
         va = _validate(cfg, net, val_ds, classifier, info)
+        if ema is not None:
+            o = cfg.optim
+            recalibrate_batch_norm(ema.module, train_ds, o.bn_batches, o.batch_size, epoch)
+            ema_va = _validate(cfg, ema.module, val_ds, classifier, info)
+            va.update({f"ema_{k}": v for k, v in ema_va.items()})
         row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
         history.append(row)
         spent = (time.perf_counter() - t_begin) / 60.0
@@ -357,6 +369,10 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         best = min(best, score)
         if info.is_main:
             _write_epoch(cfg, net, enc, opt, out, row, history, improved)
+            if ema is not None:
+                meta = {"epoch": row["epoch"], "ema_decay": cfg.optim.ema_decay,
+                        "train_config": cfg.model_dump(mode="json"), "seed": cfg.seed}  # fmt: skip
+                save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
             if callback is not None:
                 callback(epoch, row)
         log.info("epoch %d: %s", epoch + 1, row)
@@ -490,7 +506,18 @@ def _loss(model, batch, use_nll: bool, classifier: bool, device: str) -> torch.T
     return ((y - mean) ** 2).mean() + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
 
 
-def _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch) -> dict:
+def _ema(cfg: TrainConfig, net, out: Path, resumed: bool) -> AveragedModel | None:
+    """The moving average of net's weights (optim.ema_decay), from ema.pt when resuming."""
+    if not cfg.optim.ema_decay:
+        return None
+    ema = AveragedModel(net, multi_avg_fn=get_ema_multi_avg_fn(cfg.optim.ema_decay))
+    if resumed and (out / "ema.pt").is_file():
+        load_weights(ema.module, load_checkpoint(out / "ema.pt").state_dict, str(out / "ema.pt"))
+        ema.n_averaged.fill_(1)  # averaging on, not restarting from the current weights
+    return ema
+
+
+def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch) -> dict:
     model.train()
     total, count = 0.0, 0
     batches = loader
@@ -514,6 +541,8 @@ def _run_epoch(cfg, model, net, loader, opt, use_nll, classifier, info, epoch) -
         loss.backward()
         torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
         opt.step()
+        if ema is not None:
+            ema.update_parameters(net)
         total += float(loss.detach())
         count += 1
     return {"train_loss": distributed.all_reduce_mean(total / max(count, 1), info)}
