@@ -527,6 +527,8 @@ def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path
     for name, decay in (("slow", slow), ("fast", 1e-12)):
         s = averaged(name, decay)
         assert "ema_val_t_err_m" in s["history"][0] and "val_t_err_m" in s["history"][0]
+        meta = load_checkpoint(tmp_path / name / "run" / "ema.pt").meta
+        assert meta["ema_decay"] == decay and meta["history"] == s["history"]
         runs[name] = tmp_path / name / "run"
     last = params(runs["slow"] / "last.pt")
     for k, v in params(runs["slow"] / "ema.pt").items():

@@ -368,11 +368,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         improved = score < best
         best = min(best, score)
         if info.is_main:
-            _write_epoch(cfg, net, enc, opt, out, row, history, improved)
-            if ema is not None:
-                meta = {"epoch": row["epoch"], "ema_decay": cfg.optim.ema_decay,
-                        "train_config": cfg.model_dump(mode="json"), "seed": cfg.seed}  # fmt: skip
-                save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
+            _write_epoch(cfg, net, ema, enc, opt, out, row, history, improved)
             if callback is not None:
                 callback(epoch, row)
         log.info("epoch %d: %s", epoch + 1, row)
@@ -610,7 +606,7 @@ def _resume(cfg: TrainConfig, net, opt, out: Path) -> tuple[int, float, list]:
     )
 
 
-def _write_epoch(cfg, net, enc, opt, out: Path, row, history, improved: bool) -> None:
+def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
     best = min(h["score"] for h in history)
     meta = {
@@ -623,6 +619,9 @@ def _write_epoch(cfg, net, enc, opt, out: Path, row, history, improved: bool) ->
     save_checkpoint(out / "last.pt", net, enc.settings.to_dict(), meta, opt.state_dict())
     if improved:
         save_checkpoint(out / "best.pt", net, enc.settings.to_dict(), meta)
+    if ema is not None:
+        meta = {**meta, "ema_decay": cfg.optim.ema_decay}
+        save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
     keys = list(dict.fromkeys(k for h in history for k in h))
     with atomic_write(out / "losses.csv") as f:
         w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
