@@ -267,7 +267,7 @@ def test_climbing_adds_a_steady_vertical_rate_and_the_drive_records_it(tmp_path)
     meta = simulate_encoded(tmp_path / "c", Encoder(16), climb_mps=2.0, **args)
     flat = np.load(tmp_path / "c.motion.npy")
     rate = np.random.default_rng([3, 4]).uniform(0, 1) * 2.0
-    assert meta["climb_mps"] == 2.0 and abs(rate) > 0.2
+    assert meta["climb_mps"] == 2.0 and rate > 0.2
     np.testing.assert_allclose(flat[1:, 2, 3], rate * 0.1, atol=0.01)
     with pytest.raises(SimulationError, match="climb_mps"):
         simulate_encoded(tmp_path / "d", Encoder(16), climb_mps=-1.0, **args)

@@ -33,13 +33,10 @@ _SEQ_KEYS = {
     "drive_style",
     "climb_mps",
 }
-_CHUNK_KEYS = {"prefix", "split", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
-               "worlds", "seed", "sensor", "moving_objects", "mount_tilt_deg",
-               "drive_style", "climb_mps"}  # fmt: skip
-
-
 # What a chunk block passes on to each of its drives as it is.
 _CHUNK_SHARED = ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps")
+_CHUNK_KEYS = {"prefix", "trajectory", "seconds", "count", "chunk_scans", "every_scans", "worlds",
+               "seed", *_CHUNK_SHARED}  # fmt: skip
 
 
 def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
