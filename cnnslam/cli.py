@@ -86,6 +86,9 @@ def simulate(
     ] = None,
     max_scans: Annotated[int | None, typer.Option(help="Stop after this many scans.")] = None,
     moving_objects: Annotated[bool, typer.Option(help="Other cars on the road.")] = True,
+    convoy: Annotated[
+        int, typer.Option(help="More cars that keep pace with the sensor (ahead, behind, beside).")
+    ] = 0,
     seed: Annotated[int, typer.Option(help="Random seed: same seed, same bytes.")] = 0,
 ) -> None:
     """Write a simulated LiDAR + IMU log with ground truth (LOG.gt_kitti.txt beside it)."""
@@ -105,6 +108,7 @@ def simulate(
             seed=seed,
             moving_objects=moving_objects,
             max_scans=max_scans,
+            convoy=convoy,
             progress=bar,
         )
     finally:

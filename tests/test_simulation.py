@@ -296,3 +296,49 @@ def test_turns_style_drives_slow_sharp_junction_turns():
         car_trajectory(5.0, 0, style="slalom")
     with pytest.raises(SimulationError, match="drive_style"):
         simulate_log("/nonexistent/x.mcap", trajectory=KITTI_POSES, drive_style="turns")
+
+
+def test_convoy_cars_keep_pace_with_the_sensor_and_leave_the_other_traffic_alone(tmp_path):
+    from cnnslam.lidar.encoding import Encoder
+    from cnnslam.simulation.log import simulate_encoded
+    from cnnslam.simulation.world import Traffic
+
+    stations = np.c_[np.arange(400.0), np.zeros(400), np.zeros(400)]  # a straight road
+    world = World("highway", stations, seed=5)
+    plain, busy = Traffic(world, 5), Traffic(world, 5, convoy=3)
+    # The other cars are drawn as before: drives made without convoy cars stay the same.
+    for a in ("s0", "speed", "lateral", "direction"):
+        np.testing.assert_array_equal(getattr(plain, a), getattr(busy, a))
+    # The sensor at 20 m/s for 10 s: each convoy car's centre stays within its swing of its gap
+    # and moves at most 3 m/s relative to the sensor.
+    rel = []
+    for t in np.arange(0.0, 10.0, 0.1):
+        center = np.array([20.0 * t + 0.3, 0.0, 1.7])  # at station 150 + x (the run-out)
+        busy.scene(t, center, 120.0)
+        assert abs(busy._ego_s(center) - (150.3 + 20.0 * t)) < 1e-6
+        gap = busy.c_gap + busy.c_amp * np.sin(busy.c_omega * t + busy.c_phase)
+        rel.append(gap)
+    rel = np.array(rel)
+    assert np.all(np.abs(rel - busy.c_gap) <= busy.c_amp + 1e-9)
+    assert np.abs(np.diff(rel, axis=0)).max() / 0.1 <= 3.0 + 1e-6
+    own = busy.c_lateral == 0.0
+    assert np.all(np.abs(rel[:, own]) >= 7.0 - 1e-9)  # never into the sensor's own car
+    # In a drive: the scans change, the motion does not.
+    args = {"world": "urban", "sensor": "vlp16", "seconds": 1.0, "seed": 2}
+    with pytest.raises(SimulationError, match="convoy"):
+        simulate_encoded(tmp_path / "a", Encoder(16), convoy=-1, **args)
+    with pytest.raises(SimulationError, match="moving_objects"):
+        simulate_encoded(tmp_path / "b", Encoder(16), convoy=1, moving_objects=False, **args)
+    meta = simulate_encoded(tmp_path / "c", Encoder(16), convoy=2, **args)
+    simulate_encoded(tmp_path / "d", Encoder(16), **args)
+    assert meta["convoy"] == 2
+    np.testing.assert_array_equal(
+        np.load(tmp_path / "c.motion.npy"), np.load(tmp_path / "d.motion.npy")
+    )
+    img_c, img_d = np.load(tmp_path / "c.images.npy"), np.load(tmp_path / "d.images.npy")
+    assert np.mean(np.any(img_c != img_d, axis=1)) > 0.01  # over 1 % of the cells see a car
+    # A chunk block passes its convoy on to each of its drives.
+    from cnnslam.simulation.dataset import load_config
+
+    blocks = {"defaults": {"convoy": 2}, "chunks": [{"prefix": "k", "count": 2, "convoy": 3}, {}]}
+    assert [s["convoy"] for s in load_config(blocks)["sequences"]] == [3, 3] + [2] * 10

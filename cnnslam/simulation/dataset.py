@@ -32,9 +32,12 @@ _SEQ_KEYS = {
     "mount_tilt_deg",
     "drive_style",
     "climb_mps",
+    "convoy",
 }
 # What a chunk block passes on to each of its drives as it is.
-_CHUNK_SHARED = ("split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps")
+_CHUNK_SHARED = (
+    "split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps", "convoy",
+)  # fmt: skip
 _CHUNK_KEYS = {"prefix", "trajectory", "seconds", "count", "chunk_scans", "every_scans", "worlds",
                "seed", *_CHUNK_SHARED}  # fmt: skip
 

@@ -52,6 +52,7 @@ class _Drive:
         mount_tilt_deg: float = 0.0,
         drive_style: str = "drive",
         climb_mps: float = 0.0,
+        convoy: int = 0,
     ) -> None:
         check_world(world)
         model = get_sensor(sensor)
@@ -98,7 +99,9 @@ class _Drive:
         self.world = world
         self.rng = np.random.default_rng([seed, 1])
         env = World(world, traj.path(1.0, model.mount_height_m), seed=seed)
-        traffic = Traffic(env, seed) if moving_objects else None
+        if convoy and not moving_objects:
+            raise SimulationError("convoy cars are moving objects: set moving_objects true")
+        traffic = Traffic(env, seed, convoy=int(convoy)) if moving_objects else None
         self.lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
         imu_rng = np.random.default_rng([seed, 2])
         self.imu = ImuSimulator(self.grade, IMU_RATE_HZ, T_lidar_imu, imu_rng)
@@ -131,17 +134,19 @@ def simulate_log(
     mount_tilt_deg: float = 0.0,
     drive_style: str = "drive",
     climb_mps: float = 0.0,
+    convoy: int = 0,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
 
     start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
     random roll and pitch of up to this many degrees (seeded); drive_style: the random drive's
     kind (motion.car_trajectory: "drive" or "turns"); climb_mps: the drive rises at a steady rate of
-    up to this many m/s (seeded; the world's road follows it where the car moves).
+    up to this many m/s (seeded; the world's road follows it where the car moves); convoy: this
+    many more cars keep pace with the sensor, ahead, behind or beside it (world.Traffic).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
-        T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps,
+        T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
     )  # fmt: skip
     model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
     n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
@@ -215,6 +220,7 @@ def simulate_encoded(
     mount_tilt_deg: float = 0.0,
     drive_style: str = "drive",
     climb_mps: float = 0.0,
+    convoy: int = 0,
     progress: Callable[[int, int], None] | None = None,
     **_: object,
 ) -> dict:
@@ -228,7 +234,7 @@ def simulate_encoded(
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
-        None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps,
+        None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
     )  # fmt: skip
     images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
     for k in range(drive.n_scans):
@@ -247,6 +253,7 @@ def simulate_encoded(
         "mount_tilt_deg": mount_tilt_deg,
         "drive_style": drive_style,
         "climb_mps": climb_mps,
+        "convoy": convoy,
     }
     save_encoded(out_stem, images, step_motions(drive.T_gt), meta)
     return meta

@@ -590,7 +590,11 @@ class Traffic:
         "country": ((3.0, -1),),
     }  # (lateral offset m, direction along the path)
 
-    def __init__(self, world: World, seed: int = 0, cars_per_km: float = 12.0):
+    # Lanes (lateral offset m) a car travelling with the sensor keeps: its own (ahead or behind)
+    # and the neighbours that drive the same way.
+    CONVOY_LANES_M = {"urban": (0.0, -3.0), "highway": (0.0, 3.75, -3.75), "country": (0.0,)}
+
+    def __init__(self, world: World, seed: int = 0, cars_per_km: float = 12.0, convoy: int = 0):
         rng = np.random.default_rng([seed, 99])
         length = len(world.st)  # stations are 1 m apart
         n = max(1, int(round(cars_per_km * length / 1000.0)))
@@ -607,32 +611,91 @@ class Traffic:
             b = _Builder()
             car_mesh(np.random.default_rng([seed, 99, k]), b, None)
             self.meshes.append(b.mesh())
+        self._convoy(seed, convoy)
+
+    def _convoy(self, seed: int, n: int) -> None:
+        """Cars that keep pace with the sensor: the gap to each swings slowly, at most 3 m/s
+        apart. The hard case for reading motion from a scene: a car that travels along looks
+        like a part of the world that moved with the sensor, most of all one alongside (the
+        shipped CNN-t read test log 08 0.12 m a scan short while a car passed 3 m beside it)."""
+        if n < 0:
+            raise SimulationError(f"convoy must be >= 0 cars, got {n}")
+        rng = np.random.default_rng([seed, 98])  # apart from the other traffic's draws
+        lanes = self.CONVOY_LANES_M[self.world.kind]
+        self.c_lateral = np.array([lanes[k] for k in rng.integers(0, len(lanes), n)], float)
+        own = self.c_lateral == 0.0
+        # In the sensor's own lane a car stays 10-30 m ahead or behind (the swing leaves 7 m).
+        g0 = np.where(
+            own, rng.choice([-1.0, 1.0], n) * rng.uniform(10, 30, n), rng.uniform(-12, 12, n)
+        )
+        amp = np.where(own, np.minimum(rng.uniform(2, 8, n), np.abs(g0) - 7), rng.uniform(2, 8, n))
+        self.c_gap, self.c_amp = g0, amp
+        self.c_omega = rng.uniform(0.5, 3.0, n) / np.maximum(amp, 1.0)  # peak speed amp * omega
+        self.c_phase = rng.uniform(0, 2 * np.pi, n)
+        self.c_meshes = []
+        for k in range(n):
+            b = _Builder()
+            car_mesh(np.random.default_rng([seed, 98, k]), b, None)
+            self.c_meshes.append(b.mesh())
+        self._ego_station: int | None = None
+
+    def _ego_s(self, center: np.ndarray) -> float:
+        """The sensor's (fractional) station: near the nearest station, on a revisit the pass
+        that follows the scan before."""
+        idx = self.world.index.near(center[:2])
+        if not len(idx):
+            idx = np.arange(len(self.world.st))
+        d = np.linalg.norm(self.world.st[idx, :2] - center[:2], axis=1)
+        if self._ego_station is not None:
+            # Of the passes within 4 m of the nearest, the one closest to the last station; then
+            # the nearest station on that pass.
+            near = idx[d < d.min() + 4.0]
+            pass_ = near[np.argmin(np.abs(near - self._ego_station))]
+            on = np.abs(idx - pass_) <= 10
+            idx, d = idx[on], d[on]
+        i = int(idx[np.argmin(d)])
+        self._ego_station = i
+        # The fraction along the path from there: whole stations would make the car jitter.
+        st = self.world.st
+        j = min(i, len(st) - 2)
+        seg = st[j + 1, :2] - st[j, :2]
+        a = float(np.dot(center[:2] - st[j, :2], seg) / max(float(np.dot(seg, seg)), 1e-12))
+        return float(np.clip(j + a, max(j - 1, 0), j + 1))
+
+    def _pose(self, s: float, lateral: float, direction: float) -> tuple[np.ndarray, np.ndarray]:
+        """Position and heading of a car at station s (fractional), lateral m left of the path."""
+        st, tg = self.world.st, self.world.tangent
+        i = int(s)
+        a = s - i
+        p = (1 - a) * st[i] + a * st[i + 1]
+        t = tg[i] * direction
+        n_left = np.array([-tg[i, 1], tg[i, 0]])
+        p = p + np.r_[n_left * lateral, 0.0]
+        return p, np.array([[t[0], -t[1], 0.0], [t[1], t[0], 0.0], [0.0, 0.0, 1.0]])
+
+    @staticmethod
+    def _placed(mesh: Mesh, p: np.ndarray, R: np.ndarray) -> Mesh:
+        verts = mesh.vertices @ R.T.astype(np.float32) + p.astype(np.float32)
+        return Mesh(verts, mesh.triangles, mesh.reflectivity, mesh.material)
 
     def scene(self, t_s: float, center: np.ndarray, radius_m: float):
         """(RaycastingScene, Mesh) of the cars within radius_m of center at time t_s, or None."""
-        st, tg = self.world.st, self.world.tangent
+        st = self.world.st
         s = self.s0 + self.direction * self.speed * t_s
         alive = (s >= 0) & (s < len(st) - 1)
         parts = []
         for k in np.flatnonzero(alive):
-            i = int(s[k])
-            a = s[k] - i
-            p = (1 - a) * st[i] + a * st[i + 1]
-            t = tg[i] * self.direction[k]
-            n_left = np.array([-tg[i, 1], tg[i, 0]])
-            p = p + np.r_[n_left * self.lateral[k], 0.0]
-            if np.linalg.norm(p - center) > radius_m:
-                continue
-            R = np.array([[t[0], -t[1], 0.0], [t[1], t[0], 0.0], [0.0, 0.0, 1.0]])
-            m = self.meshes[k]
-            parts.append(
-                Mesh(
-                    m.vertices @ R.T.astype(np.float32) + p.astype(np.float32),
-                    m.triangles,
-                    m.reflectivity,
-                    m.material,
-                )
-            )
+            p, R = self._pose(s[k], self.lateral[k], self.direction[k])
+            if np.linalg.norm(p - center) <= radius_m:
+                parts.append(self._placed(self.meshes[k], p, R))
+        if self.c_meshes:
+            ego = self._ego_s(center)
+            gap = self.c_gap + self.c_amp * np.sin(self.c_omega * t_s + self.c_phase)
+            for k, mesh in enumerate(self.c_meshes):
+                if 0 <= ego + gap[k] < len(st) - 1:
+                    parts.append(
+                        self._placed(mesh, *self._pose(ego + gap[k], self.c_lateral[k], 1.0))
+                    )
         if not parts:
             return None
         mesh = Mesh.concat(parts)
