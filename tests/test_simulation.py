@@ -325,8 +325,9 @@ def test_convoy_cars_keep_pace_with_the_sensor_and_leave_the_other_traffic_alone
     assert np.all(np.abs(rel[:, own]) >= 7.0 - 1e-9)  # never into the sensor's own car
     # In a drive: the scans change, the motion does not.
     args = {"world": "urban", "sensor": "vlp16", "seconds": 1.0, "seed": 2}
-    with pytest.raises(SimulationError, match="convoy"):
-        simulate_encoded(tmp_path / "a", Encoder(16), convoy=-1, **args)
+    for bad in (-1, 1.5, "two"):
+        with pytest.raises(SimulationError, match="convoy must be a whole number"):
+            simulate_encoded(tmp_path / "a", Encoder(16), convoy=bad, **args)
     with pytest.raises(SimulationError, match="moving_objects"):
         simulate_encoded(tmp_path / "b", Encoder(16), convoy=1, moving_objects=False, **args)
     meta = simulate_encoded(tmp_path / "c", Encoder(16), convoy=2, **args)

@@ -99,6 +99,8 @@ class _Drive:
         self.world = world
         self.rng = np.random.default_rng([seed, 1])
         env = World(world, traj.path(1.0, model.mount_height_m), seed=seed)
+        if isinstance(convoy, bool) or not isinstance(convoy, (int, np.integer)) or convoy < 0:
+            raise SimulationError(f"convoy must be a whole number of cars >= 0, got {convoy!r}")
         if convoy and not moving_objects:
             raise SimulationError("convoy cars are moving objects: set moving_objects true")
         traffic = Traffic(env, seed, convoy=int(convoy)) if moving_objects else None
