@@ -314,10 +314,8 @@ def test_convoy_cars_keep_pace_with_the_sensor_and_leave_the_other_traffic_alone
     rel = []
     for t in np.arange(0.0, 10.0, 0.1):
         center = np.array([20.0 * t + 0.3, 0.0, 1.7])  # at station 150 + x (the run-out)
-        busy.scene(t, center, 120.0)
         assert abs(busy._ego_s(center) - (150.3 + 20.0 * t)) < 1e-6
-        gap = busy.c_gap + busy.c_amp * np.sin(busy.c_omega * t + busy.c_phase)
-        rel.append(gap)
+        rel.append(busy.convoy_gaps(t))
     rel = np.array(rel)
     assert np.all(np.abs(rel - busy.c_gap) <= busy.c_amp + 1e-9)
     assert np.abs(np.diff(rel, axis=0)).max() / 0.1 <= 3.0 + 1e-6

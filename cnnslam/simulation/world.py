@@ -606,20 +606,24 @@ class Traffic:
         self.s0 = rng.uniform(0, length, n)
         vmax = 30.0 if world.kind == "highway" else 14.0
         self.speed = rng.uniform(0.4, 1.0, n) * vmax
-        self.meshes = []
-        for k in range(n):  # each car in its own frame, placed per scan
-            b = _Builder()
-            car_mesh(np.random.default_rng([seed, 99, k]), b, None)
-            self.meshes.append(b.mesh())
+        self.meshes = self._car_meshes([seed, 99], n)
         self._convoy(seed, convoy)
+
+    @staticmethod
+    def _car_meshes(seed: list[int], n: int) -> list[Mesh]:
+        """n cars, each in its own frame (placed per scan), car k seeded by seed + [k]."""
+        meshes = []
+        for k in range(n):
+            b = _Builder()
+            car_mesh(np.random.default_rng([*seed, k]), b, None)
+            meshes.append(b.mesh())
+        return meshes
 
     def _convoy(self, seed: int, n: int) -> None:
         """Cars that keep pace with the sensor: the gap to each swings slowly, at most 3 m/s
         apart. The hard case for reading motion from a scene: a car that travels along looks
         like a part of the world that moved with the sensor, most of all one alongside (the
         shipped CNN-t read test log 08 0.12 m a scan short while a car passed 3 m beside it)."""
-        if n < 0:
-            raise SimulationError(f"convoy must be >= 0 cars, got {n}")
         rng = np.random.default_rng([seed, 98])  # apart from the other traffic's draws
         lanes = self.CONVOY_LANES_M[self.world.kind]
         self.c_lateral = np.array([lanes[k] for k in rng.integers(0, len(lanes), n)], float)
@@ -632,12 +636,12 @@ class Traffic:
         self.c_gap, self.c_amp = g0, amp
         self.c_omega = rng.uniform(0.5, 3.0, n) / np.maximum(amp, 1.0)  # peak speed amp * omega
         self.c_phase = rng.uniform(0, 2 * np.pi, n)
-        self.c_meshes = []
-        for k in range(n):
-            b = _Builder()
-            car_mesh(np.random.default_rng([seed, 98, k]), b, None)
-            self.c_meshes.append(b.mesh())
+        self.c_meshes = self._car_meshes([seed, 98], n)
         self._ego_station: int | None = None
+
+    def convoy_gaps(self, t_s: float) -> np.ndarray:
+        """Each convoy car's distance along the path ahead of the sensor (m) at time t_s."""
+        return self.c_gap + self.c_amp * np.sin(self.c_omega * t_s + self.c_phase)
 
     def _ego_s(self, center: np.ndarray) -> float:
         """The sensor's (fractional) station: near the nearest station, on a revisit the pass
@@ -689,13 +693,10 @@ class Traffic:
             if np.linalg.norm(p - center) <= radius_m:
                 parts.append(self._placed(self.meshes[k], p, R))
         if self.c_meshes:
-            ego = self._ego_s(center)
-            gap = self.c_gap + self.c_amp * np.sin(self.c_omega * t_s + self.c_phase)
+            s_c = self._ego_s(center) + self.convoy_gaps(t_s)
             for k, mesh in enumerate(self.c_meshes):
-                if 0 <= ego + gap[k] < len(st) - 1:
-                    parts.append(
-                        self._placed(mesh, *self._pose(ego + gap[k], self.c_lateral[k], 1.0))
-                    )
+                if 0 <= s_c[k] < len(st) - 1:
+                    parts.append(self._placed(mesh, *self._pose(s_c[k], self.c_lateral[k], 1.0)))
         if not parts:
             return None
         mesh = Mesh.concat(parts)
