@@ -10,6 +10,13 @@
 #   cnnslam train configs/train/finetune_t_n2_convoy_all.yaml   # this
 #   python tools/export_model.py runs/finetune-t-n2-convoy-all/ema.pt cnnslam/weights/cnn_t.pt \
 #       --half --recipe configs/train/finetune_t_n2_convoy_all.yaml
+# Tried, not shipped (session 12, 8 epochs of 307-348 s, 43 min): ema_val_t_err_m 0.0756 0.0709
+# 0.0690 0.0700 0.0705 0.0702 0.0705 0.0703; ema.pt 08 3.02 / 09 2.24 / 10 2.36, pooled 2.54 %
+# (last.pt 2.58 %) against the shipped model's 2.38 % (08 2.86 / 09 1.98 / 10 2.39) on the same
+# logs. Its mean error a frame is lower on all three logs (0.0766 / 0.0701 / 0.0635 m against
+# 0.0782 / 0.0714 / 0.0650), yet its 100-300 m segments drift more. Session 11 ran 6 of the 8
+# epochs before its machine went down (ema_val 0.0770 0.0720 0.0695 0.0691 0.0687 0.0690) and
+# was not evaluated.
 network:
   kind: t
   n_previous: 2
