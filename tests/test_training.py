@@ -542,3 +542,65 @@ def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path
         torch.testing.assert_close(v, first[k], atol=1e-6, rtol=0)
     with pytest.raises(ConfigError, match="ema_decay"):
         load_train_config({"optim": {"ema_decay": 1.0}})
+
+
+def test_drift_windows_are_runs_of_consecutive_samples_with_one_augmentation():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(10, enc, seed=5)
+    plain = datasets.PairDataset([seq], 2, "t", np.ones(3))
+    runs = datasets.WindowDataset([seq], 2, "t", np.ones(3), window=4)
+    assert len(runs) == 10 - 2 - 4 + 1  # runs ending inside the drive only
+    x, y = runs[1]
+    assert x.shape == (4, 3, 3, 16, 360) and y.shape == (4, 3)
+    for j in range(4):
+        np.testing.assert_array_equal(x[j].numpy(), plain[1 + j][0].numpy())
+        np.testing.assert_array_equal(y[j].numpy(), plain[1 + j][1].numpy())
+    mirrored = datasets.WindowDataset([seq], 2, "t", np.ones(3), window=4, seed=1, mirror_prob=0.5)
+    kinds = set()
+    for _ in range(20):
+        x, _ = mirrored[0]
+        same = [np.array_equal(x[j].numpy(), plain[j][0].numpy()) for j in range(4)]
+        assert len(set(same)) == 1  # the whole run mirrored or none of it
+        kinds.add(same[0])
+    assert kinds == {True, False}
+    with pytest.raises(ConfigError, match="at least 2"):
+        datasets.WindowDataset([seq], 2, "t", np.ones(3), window=1)
+
+
+def test_drift_loss_weighs_an_error_repeated_over_a_run_by_its_length():
+    from cnnslam.training.trainer import _loss
+
+    def model_erring(err):
+        def model(x):
+            assert x.shape == (8, 2, 3, 2, 2)  # two runs of four samples, flattened
+            return err.reshape(8, 3), torch.zeros(8, 3)
+
+        return model
+
+    x, y = torch.zeros(2, 4, 2, 3, 2, 2), torch.zeros(2, 4, 3)
+    e = 0.1
+    steady = torch.full((2, 4, 3), e)  # the same error every frame: drift 4e over a run
+    swinging = e * torch.tensor([1.0, -1.0, 1.0, -1.0]).reshape(1, 4, 1).expand(2, 4, 3)
+
+    def loss(err, w):
+        return float(_loss(model_erring(err), (x, y), False, False, "cpu", w))
+
+    assert loss(steady, 0.0) == pytest.approx(loss(swinging, 0.0))  # per frame: alike
+    # Weight 0.5: 0.5 * (4e)^2 / 4 = 2 e^2 more for the steady error, nothing for the swinging.
+    assert loss(steady, 0.5) - loss(steady, 0.0) == pytest.approx(2 * e**2)
+    assert loss(swinging, 0.5) == pytest.approx(loss(swinging, 0.0))
+
+
+def test_training_on_drift_windows_and_its_config_errors(tmp_path):
+    cfg = _cfg(
+        tmp_path,
+        data={"drift_window": 4},
+        optim={"epochs": 1, "loss": "mse", "drift_loss_weight": 1.0, "max_steps_per_epoch": 3},
+    )
+    s = train(cfg)
+    assert np.isfinite(s["history"][0]["train_loss"]) and s["train_samples"] == 2 * (24 - 1 - 3)
+    bad = _cfg(tmp_path, data={"drift_window": 3}, optim={"drift_loss_weight": 1.0})
+    with pytest.raises(ConfigError, match="not a multiple"):
+        train(bad)
+    with pytest.raises(ConfigError, match="drift_window >= 2"):
+        train(_cfg(tmp_path, optim={"drift_loss_weight": 1.0}))

@@ -348,9 +348,30 @@ class PairDataset(Dataset):
 
     def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
         i, f = self.index[k]
-        stride = 1
+        return self._sample(i, f, self._draw(i, f))
+
+    def _draw(self, i: int, f: int) -> dict:
+        """One draw of the augmentations for a sample ending at frame f of sequence i."""
+        d = {"stride": 1, "reverse": False, "shift": 0, "mirror": False, "gain": None}
         if self.max_stride > 1:
-            stride = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
+            d["stride"] = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
+        if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
+            d["reverse"] = True
+        if self.augment_yaw_deg > 0:
+            # Small turns only: the vehicle's own shadow and the road ahead fix the heading.
+            max_cols = int(self.augment_yaw_deg / 360.0 * self.seqs[i].images.shape[-1])
+            d["shift"] = int(self.rng.integers(-max_cols, max_cols + 1))
+        if self.mirror_prob > 0 and self.rng.random() < self.mirror_prob:
+            d["mirror"] = True
+        if self.log_gain > 0 or self.intensity_drop_prob > 0:
+            # Another sensor's reflectance scale, or none: the shipped CNN-t read 11 % of the
+            # distance on a test log with the intensity channel zeroed, 71 % with it doubled.
+            drop = self.rng.random() < self.intensity_drop_prob
+            d["gain"] = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
+        return d
+
+    def _sample(self, i: int, f: int, d: dict) -> tuple[torch.Tensor, torch.Tensor]:
+        stride = d["stride"]
         first = f - self.n * stride
         frames = np.array(self.seqs[i].images[first : f + 1 : stride], dtype=np.float32)
         if stride == 1:
@@ -358,29 +379,48 @@ class PairDataset(Dataset):
         else:
             T = self.poses[i]
             target = motion_targets((inv_pose(T[f - stride]) @ T[f])[None])[0]
-        if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
+        if d["reverse"]:
             T = self.poses[i]
             frames = frames[::-1].copy()
             target = motion_targets((inv_pose(T[f]) @ T[f - stride])[None])[0]
-        if self.augment_yaw_deg > 0:
+        if d["shift"]:
             # The whole sample seen by a sensor turned by s cones: a column shift of every frame
-            # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T). Small turns
-            # only: the vehicle's own shadow and the road ahead fix the sensor's heading.
-            max_cols = int(self.augment_yaw_deg / 360.0 * frames.shape[-1])
-            s = int(self.rng.integers(-max_cols, max_cols + 1))
+            # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T).
+            s = d["shift"]
             frames = np.roll(frames, s, axis=-1)
             Rz = rot_z(2 * np.pi * s / frames.shape[-1])
             target = np.r_[Rz @ target[:3], Rz @ target[3:]]
-        if self.mirror_prob > 0 and self.rng.random() < self.mirror_prob:
+        if d["mirror"]:
             frames, target = mirror_columns(frames), target * MIRROR_SIGN
-        if self.log_gain > 0 or self.intensity_drop_prob > 0:
-            # Another sensor's reflectance scale, or none: the shipped CNN-t read 11 % of the
-            # distance on a test log with the intensity channel zeroed, 71 % with it doubled.
-            drop = self.rng.random() < self.intensity_drop_prob
-            gain = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
-            frames[:, 2] *= np.float32(gain)
+        if d["gain"] is not None:
+            frames[:, 2] *= np.float32(d["gain"])
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
+
+
+class WindowDataset(PairDataset):
+    """Runs of `window` consecutive samples of one drive, [K, N+1, 3, rings, cols] and [K, d],
+    with one draw of the augmentations for the whole run (the same stride, turn, mirror and
+    gain), so that a loss on the run's summed error sees the drift of persistent errors.
+
+    The KITTI metric scores drift over 100-800 m: an error repeated over 20 scans (a car
+    alongside, a scene read short) costs 20 times its size there, an independent one about
+    sqrt(20) times. Per-frame MSE weighs both alike."""
+
+    def __init__(self, sequences: list[Sequence], n_previous: int, *args, window: int, **kw):
+        super().__init__(sequences, n_previous, *args, **kw)
+        if window < 2:
+            raise ConfigError(f"drift window must be at least 2 samples, got {window}")
+        self.window = window
+        self.index = [
+            (i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s) - window + 1)
+        ]
+
+    def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
+        i, f = self.index[k]
+        d = self._draw(i, f)  # drawn at the run's first sample: its stride fits every later one
+        xs, ys = zip(*(self._sample(i, f + j, d) for j in range(self.window)), strict=True)
+        return torch.stack(xs), torch.stack(ys)
 
 
 def _compose(motion: np.ndarray) -> np.ndarray:
@@ -531,6 +571,7 @@ class TiltClassDataset(Dataset):
 __all__ = [
     "Clouds",
     "PairDataset",
+    "WindowDataset",
     "Sequence",
     "TiltClassDataset",
     "YawClassDataset",

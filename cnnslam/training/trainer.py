@@ -42,6 +42,7 @@ from cnnslam.training.datasets import (
     PairDataset,
     Sequence,
     TiltClassDataset,
+    WindowDataset,
     YawClassDataset,
     encode_log,
     encoded_settings,
@@ -99,6 +100,9 @@ class DataSection(_Section):
     augment_mirror_prob: float = 0.0  # share of samples reflected left-right (y -> -y)
     augment_intensity_gain: float = 1.0  # intensity of a sample times [1/g, g] (log-uniform)
     augment_intensity_drop_prob: float = 0.0  # share of samples with the intensity zeroed
+    # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
+    # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
+    drift_window: int = Field(1, ge=1)
     # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
     # the current frame, and the candidates scored per training sample (None: all classes).
     classifier_uniform_classes: bool = False
@@ -124,6 +128,10 @@ class OptimSection(_Section):
     # BatchNorm re-estimated under it, validated (CSV columns ema_*) and written as ema.pt. At
     # a low learning rate the scale a network reads still moves by a few % from epoch to epoch.
     ema_decay: float = Field(0.0, ge=0.0, lt=1.0)
+    # The drift term (data.drift_window > 1): this weight times the squared error of a run's
+    # summed estimate over its length; for errors independent from frame to frame it adds this
+    # share of the frame loss, for an error repeated over the run the run's length times that.
+    drift_loss_weight: float = Field(0.0, ge=0.0)
 
 
 class OutputSection(_Section):
@@ -335,10 +343,11 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         else None
     )
     gen = torch.Generator().manual_seed(cfg.seed)
-    drop_last = len(train_ds) > cfg.optim.batch_size
+    runs_per_batch = cfg.optim.batch_size // cfg.data.drift_window
+    drop_last = len(train_ds) > runs_per_batch
     loader = DataLoader(
         train_ds,
-        cfg.optim.batch_size,
+        runs_per_batch,
         shuffle=sampler is None,
         sampler=sampler,
         generator=gen,
@@ -351,11 +360,11 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         t0 = time.perf_counter()
         use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
         tr = _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch)
-        recalibrate_batch_norm(net, train_ds, cfg.optim.bn_batches, cfg.optim.batch_size, epoch)
+        recalibrate_batch_norm(net, train_ds, cfg.optim.bn_batches, runs_per_batch, epoch)
         va = _validate(cfg, net, val_ds, classifier, info)
         if ema is not None:
             o = cfg.optim
-            recalibrate_batch_norm(ema.module, train_ds, o.bn_batches, o.batch_size, epoch)
+            recalibrate_batch_norm(ema.module, train_ds, o.bn_batches, runs_per_batch, epoch)
             ema_va = _validate(cfg, ema.module, val_ds, classifier, info)
             va.update({f"ema_{k}": v for k, v in ema_va.items()})
         row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
@@ -430,7 +439,11 @@ def _init_all(net, path: str) -> None:
 
 
 def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
+    if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
+        raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
     if isinstance(net, Comparator):
+        if cfg.data.drift_window > 1:
+            raise ConfigError("data.drift_window is for the regression networks, not classifiers")
         a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
         if axis != "z":
             u, k = d.classifier_uniform_classes, d.classifier_candidates
@@ -441,19 +454,26 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         )
         return tr, YawClassDataset(val_seqs, a)
     scale = net.output_scale().numpy()
-    n, kind = net.config.n_previous, net.config.kind
-    tr = PairDataset(
+    n, kind, d = net.config.n_previous, net.config.kind, cfg.data
+    if cfg.optim.batch_size % d.drift_window:
+        raise ConfigError(
+            f"optim.batch_size {cfg.optim.batch_size} is not a multiple of data.drift_window "
+            f"{d.drift_window}"
+        )
+    kw = {"window": d.drift_window} if d.drift_window > 1 else {}
+    tr = (WindowDataset if kw else PairDataset)(
         train_seqs,
         n,
         kind,
         scale,
-        cfg.data.augment_yaw_deg,
+        d.augment_yaw_deg,
         seed=cfg.seed,
-        max_stride=cfg.data.augment_max_stride,
-        reverse_prob=cfg.data.augment_reverse_prob,
-        mirror_prob=cfg.data.augment_mirror_prob,
-        intensity_gain=cfg.data.augment_intensity_gain,
-        intensity_drop_prob=cfg.data.augment_intensity_drop_prob,
+        max_stride=d.augment_max_stride,
+        reverse_prob=d.augment_reverse_prob,
+        mirror_prob=d.augment_mirror_prob,
+        intensity_gain=d.augment_intensity_gain,
+        intensity_drop_prob=d.augment_intensity_drop_prob,
+        **kw,
     )
     va = PairDataset(val_seqs, n, kind, scale)
     return tr, va
@@ -480,8 +500,8 @@ def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: in
     for k, batch in enumerate(loader):
         if k >= batches:
             break
-        if len(batch) == 2:  # regression: (frames, target)
-            net(batch[0].to(device))
+        if len(batch) == 2:  # regression: (frames, target), runs of frames flattened
+            net(_unrun(batch[0]).to(device))
         else:  # classifier: (previous, candidates, class)
             net(batch[0].to(device), batch[1].to(device))
     for m, mom in zip(bns, saved, strict=True):
@@ -489,17 +509,31 @@ def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: in
     net.train(was_training)
 
 
-def _loss(model, batch, use_nll: bool, classifier: bool, device: str) -> torch.Tensor:
+def _unrun(x: torch.Tensor) -> torch.Tensor:
+    """WindowDataset's batches [B, K, N+1, 3, rings, cols] as B*K samples; others as they are."""
+    return x.flatten(0, 1) if x.dim() == 6 else x
+
+
+def _loss(
+    model, batch, use_nll: bool, classifier: bool, device: str, drift_weight: float = 0.0
+) -> torch.Tensor:
     if classifier:
         prev, cands, cls = (b.to(device) for b in batch)
         return torch.nn.functional.cross_entropy(model(prev, cands), cls)
     x, y = (b.to(device) for b in batch)
-    mean, log_var = (o.float() for o in model(x))
+    runs = y.shape[:2] if y.dim() == 3 else None  # (B, K) of a WindowDataset batch
+    y = y.flatten(0, 1) if runs else y
+    mean, log_var = (o.float() for o in model(_unrun(x)))
     if use_nll:
-        return gaussian_nll(mean, log_var, y)
-    # L2 warm-up also moves log_var towards the residual (detached), so NLL starts sensibly.
-    resid = (y - mean).detach() ** 2
-    return ((y - mean) ** 2).mean() + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
+        loss = gaussian_nll(mean, log_var, y)
+    else:
+        # L2 warm-up also moves log_var towards the residual (detached), so NLL starts sensibly.
+        resid = (y - mean).detach() ** 2
+        loss = ((y - mean) ** 2).mean() + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
+    if runs and drift_weight > 0:
+        summed = (mean - y).reshape(*runs, -1).sum(1)  # a run's accumulated error (B, d)
+        loss = loss + drift_weight * (summed**2).mean() / runs[1]
+    return loss
 
 
 def _ema(cfg: TrainConfig, net, out: Path, resumed: bool) -> AveragedModel | None:
@@ -532,7 +566,7 @@ def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epo
                 g["lr"] = o.lr_min + 0.5 * (o.lr - o.lr_min) * (1 + math.cos(math.pi * frac))
         dev = "cuda" if info.device.startswith("cuda") else "cpu"
         with torch.autocast(dev, dtype=torch.bfloat16, enabled=o.bf16):
-            loss = _loss(model, batch, use_nll, classifier, info.device)
+            loss = _loss(model, batch, use_nll, classifier, info.device, o.drift_loss_weight)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
