@@ -5,7 +5,10 @@
 
 CNN-t (the paper's protocol): poses T_n = T_{n-1} [R_gt | t_cnn], scored with the official KITTI
 metric per sequence and pooled, plus the path-length ratio (predicted / true distance: a scale
-bias shows here first), the per-frame translation error and its mean per axis (the bias).
+bias shows here first), the per-frame translation error and its mean per axis (the bias), and
+the drift of the forward error: the RMS over every run of 100 scans of its summed error along
+the true motion (m), which persistent errors make grow with the run and independent ones with
+its square root only.
 CNN-R: T_n = T_{n-1} [R_cnn | t_gt], the KITTI rotation error and the per-frame angle error.
 Quick (cached encodings, a few seconds), for use during training. --mirror: each estimate the
 mean over the frames and their mirror image (config model.mirror_average).
@@ -67,8 +70,8 @@ def main() -> None:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
-    head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m")
-    widths = (4, 6, 8, 7, 9, 11, 22)
+    head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
+    widths = (4, 6, 8, 7, 9, 11, 22, 6)
     print(" ".join(f"{h:>{w}}" for h, w in zip(head, widths, strict=True)))
     for s in args.sequences:
         log = Path(args.data) / f"{s}.mcap"
@@ -83,9 +86,12 @@ def main() -> None:
         diff = step_est[:, :3, 3] - step_gt[:, :3, 3]
         frame = np.linalg.norm(diff, axis=1).mean()
         bias = " ".join(f"{b:+.3f}" for b in diff.mean(axis=0))  # a scene's systematic error
+        along = (diff * step_gt[:, :3, 3]).sum(axis=1) / np.maximum(d_gt, 1e-6)
+        runs = np.convolve(along, np.ones(min(100, len(along))), "valid")
+        drift = np.sqrt(np.mean(runs**2))
         print(
             f"{s:>4} {len(gt):>6} {k.t_err_pct:>8.2f} {k.r_err_deg_100m:>7.3f} "
-            f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f} {bias:>22}"
+            f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f} {bias:>22} {drift:>6.2f}"
         )
     p = kitti_pooled(results)
     print(f"pooled t_err {p.t_err_pct:.2f} %  r_err {p.r_err_deg_100m:.3f} deg/100m "
