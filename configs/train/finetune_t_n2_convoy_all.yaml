@@ -17,6 +17,8 @@
 # 0.0782 / 0.0714 / 0.0650), yet its 100-300 m segments drift more. Session 11 ran 6 of the 8
 # epochs before its machine went down (ema_val 0.0770 0.0720 0.0695 0.0691 0.0687 0.0690) and
 # was not evaluated.
+# On the fresh held-out logs of session 13 (configs/dataset/test_fresh.yaml) ema.pt gives 2.28 %
+# (08 0.93 / 09 3.12 / 10 2.49) against the shipped model's 2.49 % (0.81 / 2.97 / 3.67).
 network:
   kind: t
   n_previous: 2
