@@ -2,6 +2,8 @@
 """A regression checkpoint on the simulated test sequences, the other motion from ground truth.
 
     .venv/bin/python tools/eval_checkpoint.py runs/train-t/last.pt [--sequences 08 09 10] [--mirror]
+    .venv/bin/python tools/eval_checkpoint.py CKPT --data data/sim-long data/sim-fresh \
+        --cache-dir data/cache-long data/cache-fresh     # several sets of logs, pooled together
 
 CNN-t (the paper's protocol): poses T_n = T_{n-1} [R_gt | t_cnn], scored with the official KITTI
 metric per sequence and pooled, plus the path-length ratio (predicted / true distance: a scale
@@ -37,18 +39,33 @@ from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 
 
+def logs(args) -> list[tuple[str, Path, Path]]:
+    """(row label, log, cache folder) of every sequence in every --data folder."""
+    if len(args.cache_dir) not in (1, len(args.data)):
+        raise SystemExit("--cache-dir: one folder, or one for each --data folder")
+    caches = args.cache_dir * len(args.data) if len(args.cache_dir) == 1 else args.cache_dir
+    out = []
+    for d, c in zip(args.data, caches, strict=True):
+        for s in args.sequences:
+            log = Path(d) / f"{s}.mcap"
+            if not log.is_file():
+                raise SystemExit(f"{log}: no such log (build it with cnnslam dataset)")
+            out.append((s if len(args.data) == 1 else f"{Path(d).name}/{s}", log, Path(c)))
+    return out
+
+
 def eval_rotation(args) -> None:
     model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
-    results = []
-    print(f"{'seq':>4} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} "
+    results, rows = [], logs(args)
+    w = max(4, *(len(r[0]) for r in rows))
+    print(f"{'seq':>{w}} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} "
           f"{'roll':>7} {'pitch':>7} {'yaw':>7}")  # fmt: skip
-    for s in args.sequences:
-        log = Path(args.data) / f"{s}.mcap"
+    for s, log, cache in rows:
         gt = ground_truth(log, None)
-        k, err, rpy = cnn_r_gt_translation(log, model, gt, Path(args.cache_dir))
+        k, err, rpy = cnn_r_gt_translation(log, model, gt, cache)
         results.append(k)
         axes = " ".join(f"{e:>7.4f}" for e in rpy.mean(axis=0))
-        print(f"{s:>4} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} {axes}")
+        print(f"{s:>{w}} {len(gt):>6} {k.r_err_deg_100m:>15.3f} {np.mean(err):>14.4f} {axes}")
     p = kitti_pooled(results)
     print(f"pooled r_err {p.r_err_deg_100m:.3f} deg/100m  t_err {p.t_err_pct:.2f} % "
           f"({p.num_segments} segments)")  # fmt: skip
@@ -58,8 +75,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("checkpoint")
     ap.add_argument("--sequences", nargs="+", default=list(TEST_SEQUENCES))
-    ap.add_argument("--data", default=str(ROOT / "data" / "sim"))
-    ap.add_argument("--cache-dir", default=str(ROOT / "data" / "cache"))
+    ap.add_argument("--data", nargs="+", default=[str(ROOT / "data" / "sim")])
+    ap.add_argument("--cache-dir", nargs="+", default=[str(ROOT / "data" / "cache")])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--mirror", action="store_true", help="average with the mirror image")
     args = ap.parse_args()
@@ -69,14 +86,14 @@ def main() -> None:
     if "t" not in kind:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
-    results = []
+    results, rows = [], logs(args)
+    w = max(4, *(len(r[0]) for r in rows))
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
-    widths = (4, 6, 8, 7, 9, 11, 22, 6)
-    print(" ".join(f"{h:>{w}}" for h, w in zip(head, widths, strict=True)))
-    for s in args.sequences:
-        log = Path(args.data) / f"{s}.mcap"
+    widths = (w, 6, 8, 7, 9, 11, 22, 6)
+    print(" ".join(f"{h:>{n}}" for h, n in zip(head, widths, strict=True)))
+    for s, log, cache in rows:
         gt = ground_truth(log, None)
-        est = run_cnn_t_gt_rotation(log, model, gt, Path(args.cache_dir)).poses
+        est = run_cnn_t_gt_rotation(log, model, gt, cache).poses
         k = kitti_odometry_error(gt, est)
         results.append(k)
         step_gt = np.linalg.inv(gt[:-1]) @ gt[1:]
@@ -90,7 +107,7 @@ def main() -> None:
         runs = np.convolve(along, np.ones(min(100, len(along))), "valid")
         drift = np.sqrt(np.mean(runs**2))
         print(
-            f"{s:>4} {len(gt):>6} {k.t_err_pct:>8.2f} {k.r_err_deg_100m:>7.3f} "
+            f"{s:>{w}} {len(gt):>6} {k.t_err_pct:>8.2f} {k.r_err_deg_100m:>7.3f} "
             f"{d_est.sum() / d_gt.sum():>9.4f} {frame:>11.4f} {bias:>22} {drift:>6.2f}"
         )
     p = kitti_pooled(results)
