@@ -604,3 +604,29 @@ def test_training_on_drift_windows_and_its_config_errors(tmp_path):
         train(bad)
     with pytest.raises(ConfigError, match="drift_window >= 2"):
         train(_cfg(tmp_path, optim={"drift_loss_weight": 1.0}))
+
+
+def test_speed_balanced_sampling_weighs_each_speed_bin_alike():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(6, enc, seed=2)
+    # Four sweeps of 0.5 m and one of 1.5 m (bins of 0.2 m: 2 and 7).
+    seq.motion[1:] = make_pose(np.eye(3), [0.5, 0.0, 0.0])
+    seq.motion[5] = make_pose(np.eye(3), [1.5, 0.0, 0.0])
+    ds = datasets.PairDataset([seq], 1, "t", np.ones(3))
+    np.testing.assert_allclose(ds.speeds(), [0.5, 0.5, 0.5, 0.5, 1.5])
+    np.testing.assert_allclose(ds.speed_weights(0.0), np.full(5, 0.2))
+    np.testing.assert_allclose(ds.speed_weights(1.0), [0.125] * 4 + [0.5])  # each bin half
+    w = ds.speed_weights(0.5)  # 1/sqrt(4) against 1: the fast sweep a third of the draws
+    assert w[-1] == pytest.approx(1 / 3) and w[0] == pytest.approx(1 / 6)
+
+
+def test_training_with_speed_balance_and_its_config_errors(tmp_path):
+    cfg = _cfg(tmp_path, data={"speed_balance": 1.0}, optim={"epochs": 1, "loss": "mse"})
+    s = train(cfg)
+    cfg["output"]["dir"] = str(tmp_path / "again")
+    assert train(cfg)["weights_sha256"] == s["weights_sha256"]  # seeded draws
+    bad = _classifier_cfg(tmp_path, "z", 0.5, 5, data={"speed_balance": 0.5})
+    with pytest.raises(ConfigError, match="not classifiers"):
+        train(bad)
+    with pytest.raises(ConfigError):
+        train(_cfg(tmp_path, data={"speed_balance": 1.5}))

@@ -350,6 +350,21 @@ class PairDataset(Dataset):
         i, f = self.index[k]
         return self._sample(i, f, self._draw(i, f))
 
+    def speeds(self) -> np.ndarray:
+        """The distance of each sample's motion (m, one stride; a run: its first sample)."""
+        return np.array([np.linalg.norm(self.targets[i][f][:3]) for i, f in self.index])
+
+    def speed_weights(self, exponent: float, bin_m: float = 0.2) -> np.ndarray:
+        """Sampling weights count(bin)^-exponent over bins of bin_m of the samples' speeds: 0
+        draws every sample alike, 1 every speed bin alike. A network trained by MSE reads an
+        ambiguous motion towards the speeds it saw most (the shipped CNN-t: test sweeps under
+        0.3 m 23-36 % long, above 1.3 m up to 6 % short; 14 % of the training sweeps are above
+        1.3 m)."""
+        b = np.floor(self.speeds() / bin_m).astype(int)
+        counts = np.bincount(b)
+        w = counts[b].astype(np.float64) ** -exponent
+        return w / w.sum()
+
     def _draw(self, i: int, f: int) -> dict:
         """One draw of the augmentations for a sample ending at frame f of sequence i."""
         d = {"stride": 1, "reverse": False, "shift": 0, "mirror": False, "gain": None}

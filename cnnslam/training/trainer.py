@@ -25,7 +25,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field
 from torch.nn.parallel import DistributedDataParallel
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
-from torch.utils.data import DataLoader, DistributedSampler, Subset
+from torch.utils.data import DataLoader, DistributedSampler, Subset, WeightedRandomSampler
 
 from cnnslam.config import read_yaml_mapping, validate
 from cnnslam.errors import ConfigError
@@ -103,6 +103,10 @@ class DataSection(_Section):
     # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
     # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
     drift_window: int = Field(1, ge=1)
+    # > 0 (regression, one process): samples drawn with weights count(speed bin)^-this, bins of
+    # 0.2 m a sweep (PairDataset.speed_weights); 1 makes every speed alike. An epoch still draws
+    # as many samples as the set holds, with replacement.
+    speed_balance: float = Field(0.0, ge=0.0, le=1.0)
     # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
     # the current frame, and the candidates scored per training sample (None: all classes).
     classifier_uniform_classes: bool = False
@@ -337,12 +341,15 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     if info.enabled:
         ids = [info.local_rank] if info.device.startswith("cuda") else None
         model = DistributedDataParallel(net, device_ids=ids)
-    sampler = (
-        DistributedSampler(train_ds, info.world_size, info.rank, shuffle=True, seed=cfg.seed)
-        if info.enabled
-        else None
-    )
     gen = torch.Generator().manual_seed(cfg.seed)
+    sampler = None
+    if info.enabled:
+        if cfg.data.speed_balance > 0:
+            raise ConfigError("data.speed_balance: one training process only (no torchrun)")
+        sampler = DistributedSampler(train_ds, info.world_size, info.rank, True, cfg.seed)
+    elif cfg.data.speed_balance > 0:
+        w = torch.from_numpy(train_ds.speed_weights(cfg.data.speed_balance))
+        sampler = WeightedRandomSampler(w, len(train_ds), replacement=True, generator=gen)
     runs_per_batch = cfg.optim.batch_size // cfg.data.drift_window
     drop_last = len(train_ds) > runs_per_batch
     loader = DataLoader(
@@ -354,7 +361,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         drop_last=drop_last,
     )
     for epoch in range(start, cfg.optim.epochs):
-        if sampler is not None:
+        if isinstance(sampler, DistributedSampler):
             sampler.set_epoch(epoch)
         gen.manual_seed(cfg.seed + epoch)
         t0 = time.perf_counter()
@@ -439,6 +446,8 @@ def _init_all(net, path: str) -> None:
 
 
 def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
+    if cfg.data.speed_balance > 0 and isinstance(net, Comparator):
+        raise ConfigError("data.speed_balance is for the regression networks, not classifiers")
     if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
         raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
     if isinstance(net, Comparator):

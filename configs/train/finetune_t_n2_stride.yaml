@@ -9,6 +9,11 @@
 #   cnnslam train configs/train/finetune_t_n2_stride.yaml   # this
 #   python tools/export_model.py runs/finetune-t-n2-stride/ema.pt cnnslam/weights/cnn_t.pt \
 #       --half --recipe configs/train/finetune_t_n2_stride.yaml
+# Tried, stopped after 2 of 8 epochs (session 13): ema_val_t_err_m 0.0880 0.0872 (the convoy
+# stage: 0.0756 0.0709), and ema.pt after epoch 2 pooled 4.09 % over the six 1000-scan logs
+# (shipped 2.14 %): fresh 09 improved (2.44 % against 2.97) but everything slower read long
+# (fresh 10 path 1.10 of the true, long 10 1.06). The doubled motions moved the network's
+# prior towards high speeds, and it reads the ambiguous sweeps towards it.
 network:
   kind: t
   n_previous: 2
