@@ -8,6 +8,10 @@
 #   git show 0eec2ad:cnnslam/weights/cnn_t.pt > runs/cnn-t-n2-fast-ema.pt   # that stage's export
 #   (the six encoded sets as in finetune_t_n2_convoy_all.yaml)
 #   cnnslam train configs/train/finetune_t_n2_speed.yaml   # this
+# Tried, stopped after 1 of 6 epochs (session 13, 239 s): ema_val_t_err_m 0.0770, and ema.pt
+# pooled 4.03 % over the six 1000-scan logs (shipped 2.14 %), every log read long (path 1.01-1.10
+# of the true; fresh 10 1.10). Like the stride stage, a shift of the training speeds shifts what
+# the network reads on every log: it reads the speed largely from its prior, not the scans.
 network:
   kind: t
   n_previous: 2
