@@ -359,7 +359,7 @@ class PairDataset(Dataset):
         draws every sample alike, 1 every speed bin alike. A network trained by MSE reads an
         ambiguous motion towards the speeds it saw most (the shipped CNN-t: test sweeps under
         0.3 m 23-36 % long, above 1.3 m up to 6 % short; 14 % of the training sweeps are above
-        1.3 m)."""
+        1.3 m). Exponent 0.5 made it read every test log long (finetune_t_n2_speed.yaml)."""
         b = np.floor(self.speeds() / bin_m).astype(int)
         counts = np.bincount(b)
         w = counts[b].astype(np.float64) ** -exponent
