@@ -2,7 +2,7 @@
 # turns) through new country worlds (a narrow road, few structures near it), half with a tilted
 # mount. The shipped CNN-t's worst held-out logs are its country ones (fresh 09 2.97 %, 10 3.67 %
 # against urban 08's 0.81 %), with or without traffic (fresh logs without it: 3.08 / 3.63 /
-# 0.80 %), so the scenes, not the cars, mislead it there. 113 drives:
+# 0.80 %), so the scenes, not the cars, mislead it there. 113 drives, 4,520 scans (2 x 4 min 45 s):
 #   cnnslam dataset configs/dataset/country_chunks.yaml -o data/enc-country --encoded 1.0 [--shard 0/2]
 root: ../../../shared/data/kitti_odometry/poses
 defaults:
