@@ -7,6 +7,12 @@
 #   cnnslam train configs/train/finetune_t_n2_country.yaml   # this
 #   python tools/export_model.py runs/finetune-t-n2-country/ema.pt cnnslam/weights/cnn_t.pt \
 #       --half --recipe configs/train/finetune_t_n2_country.yaml
+# Tried, not shipped (session 13, 6 epochs of 259-505 s, 33 min): ema_val_t_err_m 0.0737 0.0706
+# 0.0699 0.0709 0.0712 0.0708. ema.pt over the six 1000-scan logs 2.11 % (after epoch 4: 2.06)
+# against the shipped 2.14 %: the country logs better (fresh 09 2.76 / 10 3.43 against 2.97 /
+# 3.67, long 10 1.54 against 1.83), the urban 08 worse (long 1.85 against 1.46); on the 300-scan
+# logs 2.80 % against 2.38. A margin of 0.03 point is within what models of the same frame error
+# differ by, so the shipped model stays.
 network:
   kind: t
   n_previous: 2
