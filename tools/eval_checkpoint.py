@@ -39,8 +39,9 @@ from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 
 
-def logs(args) -> list[tuple[str, Path, Path]]:
-    """(row label, log, cache folder) of every sequence in every --data folder."""
+def logs(args) -> tuple[list[tuple[str, Path, Path]], int]:
+    """(row label, log, cache folder) of every sequence in every --data folder, and the width
+    of the label column."""
     if len(args.cache_dir) not in (1, len(args.data)):
         raise SystemExit("--cache-dir: one folder, or one for each --data folder")
     caches = args.cache_dir * len(args.data) if len(args.cache_dir) == 1 else args.cache_dir
@@ -51,13 +52,12 @@ def logs(args) -> list[tuple[str, Path, Path]]:
             if not log.is_file():
                 raise SystemExit(f"{log}: no such log (build it with cnnslam dataset)")
             out.append((s if len(args.data) == 1 else f"{Path(d).name}/{s}", log, Path(c)))
-    return out
+    return out, max(4, *(len(r[0]) for r in out))
 
 
-def eval_rotation(args) -> None:
+def eval_rotation(args, rows, w: int) -> None:
     model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
-    results, rows = [], logs(args)
-    w = max(4, *(len(r[0]) for r in rows))
+    results = []
     print(f"{'seq':>{w}} {'scans':>6} {'r_err deg/100m':>15} {'frame err deg':>14} "
           f"{'roll':>7} {'pitch':>7} {'yaw':>7}")  # fmt: skip
     for s, log, cache in rows:
@@ -81,13 +81,13 @@ def main() -> None:
     ap.add_argument("--mirror", action="store_true", help="average with the mirror image")
     args = ap.parse_args()
     kind = load_checkpoint(args.checkpoint).net_config.get("kind", "t")
+    rows, w = logs(args)
     if "R" in kind:
-        eval_rotation(args)
+        eval_rotation(args, rows, w)
     if "t" not in kind:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
-    results, rows = [], logs(args)
-    w = max(4, *(len(r[0]) for r in rows))
+    results = []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
     widths = (w, 6, 8, 7, 9, 11, 22, 6)
     print(" ".join(f"{h:>{n}}" for h, n in zip(head, widths, strict=True)))

@@ -446,13 +446,14 @@ def _init_all(net, path: str) -> None:
 
 
 def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
-    if cfg.data.speed_balance > 0 and isinstance(net, Comparator):
-        raise ConfigError("data.speed_balance is for the regression networks, not classifiers")
+    if isinstance(net, Comparator) and (cfg.data.speed_balance > 0 or cfg.data.drift_window > 1):
+        raise ConfigError(
+            "data.speed_balance and data.drift_window are for the regression networks, "
+            "not classifiers"
+        )
     if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
         raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
     if isinstance(net, Comparator):
-        if cfg.data.drift_window > 1:
-            raise ConfigError("data.drift_window is for the regression networks, not classifiers")
         a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
         if axis != "z":
             u, k = d.classifier_uniform_classes, d.classifier_candidates
