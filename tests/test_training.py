@@ -630,3 +630,31 @@ def test_training_with_speed_balance_and_its_config_errors(tmp_path):
         train(bad)
     with pytest.raises(ConfigError):
         train(_cfg(tmp_path, data={"speed_balance": 1.5}))
+
+
+def test_frozen_cnn_part_keeps_its_weights_and_statistics_while_the_head_trains(tmp_path):
+    first = train(_cfg(tmp_path, network={"batch_norm": True}, optim={"epochs": 1}))
+    cfg = _cfg(
+        tmp_path,
+        network={"batch_norm": True},
+        optim={"epochs": 2, "loss": "mse", "lr": 1e-2, "freeze_cnn": True, "ema_decay": 0.9},
+        output={"dir": str(tmp_path / "head")},
+    )
+    cfg["init_from"] = first["last"]
+    s = train(cfg)
+    a = torch.load(first["last"], weights_only=True)["state_dict"]
+    for name in ("last.pt", "ema.pt"):
+        b = torch.load(tmp_path / "head" / name, weights_only=True)["state_dict"]
+        cnn = [k for k in a if k.startswith("cnn.")]
+        assert any("running_var" in k for k in cnn)
+        for k in cnn:  # weights and BatchNorm statistics as loaded
+            torch.testing.assert_close(a[k], b[k], msg=f"{name}: {k}")
+        assert not torch.equal(a["head.2.weight"], b["head.2.weight"])
+    assert np.isfinite(s["history"][-1]["train_loss"])
+    del cfg["init_from"]
+    with pytest.raises(ConfigError, match="needs init_from"):
+        train(cfg)
+    bad = _classifier_cfg(tmp_path, "z", 0.5, 5)
+    bad["optim"]["freeze_cnn"] = True
+    with pytest.raises(ConfigError, match="not classifiers"):
+        train(bad)

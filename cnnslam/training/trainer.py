@@ -136,6 +136,9 @@ class OptimSection(_Section):
     # summed estimate over its length; for errors independent from frame to frame it adds this
     # share of the frame loss, for an error repeated over the run the run's length times that.
     drift_loss_weight: float = Field(0.0, ge=0.0)
+    # Regression: the CNN part (weights and BatchNorm statistics) kept as init_from gave it and
+    # only the fully connected head trained; a step then skips the convolutions' backward pass.
+    freeze_cnn: bool = False
 
 
 class OutputSection(_Section):
@@ -325,7 +328,14 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     train_ds, val_ds = _datasets(cfg, net, enc, train_seqs, val_seqs)
     if len(train_ds) == 0:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
-    opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
+    if cfg.optim.freeze_cnn:
+        if classifier or not hasattr(net, "cnn"):
+            raise ConfigError("optim.freeze_cnn: for the regression networks, not classifiers")
+        if not cfg.init_from and not cfg.init_cnn_from:
+            raise ConfigError("optim.freeze_cnn needs init_from or init_cnn_from (a CNN part)")
+        net.cnn.requires_grad_(False)
+    trained = [p for p in net.parameters() if p.requires_grad]
+    opt = torch.optim.Adam(trained, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
     out = Path(cfg.output.dir)
     fresh = not (cfg.output.resume and (out / "last.pt").is_file())
     if cfg.init_from and cfg.init_cnn_from:
@@ -367,11 +377,12 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         t0 = time.perf_counter()
         use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
         tr = _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch)
-        recalibrate_batch_norm(net, train_ds, cfg.optim.bn_batches, runs_per_batch, epoch)
+        o = cfg.optim
+        bn_batches = 0 if o.freeze_cnn else o.bn_batches  # frozen statistics stay
+        recalibrate_batch_norm(net, train_ds, bn_batches, runs_per_batch, epoch)
         va = _validate(cfg, net, val_ds, classifier, info)
         if ema is not None:
-            o = cfg.optim
-            recalibrate_batch_norm(ema.module, train_ds, o.bn_batches, runs_per_batch, epoch)
+            recalibrate_batch_norm(ema.module, train_ds, bn_batches, runs_per_batch, epoch)
             ema_va = _validate(cfg, ema.module, val_ds, classifier, info)
             va.update({f"ema_{k}": v for k, v in ema_va.items()})
         row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
@@ -559,6 +570,8 @@ def _ema(cfg: TrainConfig, net, out: Path, resumed: bool) -> AveragedModel | Non
 
 def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch) -> dict:
     model.train()
+    if cfg.optim.freeze_cnn:
+        net.cnn.eval()  # BatchNorm on its running statistics, which stay as loaded
     total, count = 0.0, 0
     batches = loader
     if cfg.output.progress and info.is_main:
