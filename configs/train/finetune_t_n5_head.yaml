@@ -10,6 +10,11 @@
 #   python tools/export_model.py runs/cnn-t-n2-fast-ema.pt runs/cnn-t-n5-init.pt --n-previous 5 \
 #       --recipe configs/train/finetune_t_n5_head.yaml
 #   cnnslam train configs/train/finetune_t_n5_head.yaml   # this
+# Tried, not shipped (session 14; 6.4 min an epoch): at lr 2e-4 the validation frame error went
+# from 0.071 to 0.180 m in one epoch; at 5e-5 (this file) val_t_err_m 0.092 0.079, ema 0.0748
+# 0.0735, the training loss 0.436 0.442 against 0.431 at the start: the head's weights walk at
+# random. Stopped after 2 of 7 epochs; ema.pt 3.06 % on the 300-scan logs, 2.70 % over the six
+# 1000-scan logs (shipped 2.38 / 2.14 %). See cnnslam/weights/README.md, session 14.
 network:
   kind: t
   n_previous: 5
@@ -35,11 +40,11 @@ data:
 optim:
   epochs: 7
   max_steps_per_epoch: 320
-  max_minutes: 58      # a CPU budget (2 cores)
+  max_minutes: 50      # a CPU budget (2 cores)
   batch_size: 32
-  lr: 2.0e-4
+  lr: 5.0e-5
   lr_schedule: cosine
-  lr_min: 1.0e-5
+  lr_min: 5.0e-6
   ema_decay: 0.998    # about the last 500 steps
   weight_decay: 1.0e-5
   loss: mse
