@@ -317,6 +317,11 @@ def train(config: dict | str | Path | TrainConfig, callback=None) -> dict:
 
 
 def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
+    if cfg.optim.freeze_cnn:  # checked before any data is read
+        if cfg.network.kind == "classifier":
+            raise ConfigError("optim.freeze_cnn: for the regression networks, not classifiers")
+        if not cfg.init_from and not cfg.init_cnn_from:
+            raise ConfigError("optim.freeze_cnn needs init_from or init_cnn_from (a CNN part)")
     torch.set_num_threads(cfg.threads)
     reuse_large_blocks()  # half a CPU step's time went to page faults without it
     _seed(cfg.seed)
@@ -329,10 +334,6 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     if len(train_ds) == 0:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
     if cfg.optim.freeze_cnn:
-        if classifier or not hasattr(net, "cnn"):
-            raise ConfigError("optim.freeze_cnn: for the regression networks, not classifiers")
-        if not cfg.init_from and not cfg.init_cnn_from:
-            raise ConfigError("optim.freeze_cnn needs init_from or init_cnn_from (a CNN part)")
         net.cnn.requires_grad_(False)
     trained = [p for p in net.parameters() if p.requires_grad]
     opt = torch.optim.Adam(trained, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
