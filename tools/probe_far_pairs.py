@@ -67,7 +67,8 @@ class Probe:
         return mean.numpy(), codes.numpy()
 
     def samples(self, images, motion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Frame indices n >= K of a drive, estimates, codes and true translations."""
+        """Frame indices n >= K of a drive (one longer than K frames), estimates, codes and
+        true translations."""
         idx = np.arange(self.k_max, len(images))
         est, codes = [], []
         for i in range(0, len(idx), 64):
@@ -76,8 +77,6 @@ class Probe:
             e, c = self(torch.from_numpy(x))
             est.append(e)
             codes.append(c)
-        if not len(idx):
-            return idx, np.zeros((0, 3)), np.zeros((0, self.k_max, self.proj.shape[1])), idx
         return idx, np.concatenate(est), np.concatenate(codes), motion[idx][:, :3, 3]
 
 
@@ -127,10 +126,8 @@ def main() -> None:
         raise SystemExit(
             f"--fit {' '.join(args.fit)}: no encoded drives (cnnslam dataset --encoded)"
         )
-    drives = [
-        probe.samples(s.images, s.motion) for s in (load_encoded(p, model.encoder()) for p in paths)
-    ]
-    drives = [d for d in drives if len(d[0])]
+    seqs = [load_encoded(p, model.encoder()) for p in paths]
+    drives = [probe.samples(s.images, s.motion) for s in seqs if len(s) > args.pairs]
     if len(drives) < args.folds:
         raise SystemExit(f"--fit: {len(drives)} drives longer than {args.pairs} frames, "
                          f"fewer than --folds {args.folds}")  # fmt: skip
@@ -156,14 +153,15 @@ def main() -> None:
         gt = ground_truth(log, None)
         images = encoded(log, model, cache, len(gt))
         motion = np.concatenate([np.eye(4)[None], np.linalg.inv(gt[:-1]) @ gt[1:]])
-        t = np.array(stream(model, images)[0])  # every frame, the warm-up ones too
-        test.append((gt, motion, t, probe.samples(images, motion)))
+        # Frames 1..K-1 (fewer than K older frames) from the network as it streams a log.
+        warm_up = np.array(stream(model, images[: args.pairs])[0]).reshape(-1, 3)
+        test.append((gt, motion, warm_up, probe.samples(images, motion)))
     for name, estimator in estimators.items():
         results, cells = [], []
-        for (label, _, _), (gt, motion, t, (idx, est, codes, _)) in zip(rows, test, strict=True):
-            t = t.copy()
-            if name != "network":
-                t[idx - 1] = estimator(est, codes)
+        for (label, _, _), (gt, motion, warm_up, (_, est, codes, _)) in zip(
+            rows, test, strict=True
+        ):
+            t = np.concatenate([warm_up, estimator(est, codes)])
             k = kitti_odometry_error(gt, compose(list(t), motion[1:, :3, :3]))
             results.append(k)
             cells.append(f"{label} {k.t_err_pct:.2f}")
