@@ -13,6 +13,7 @@ from cnnslam.lidar.encoding import (
     fill_rows,
     mirror_columns,
     rotated_encodings,
+    scaled_world,
 )
 from cnnslam.types import Scan
 
@@ -149,3 +150,30 @@ def test_mirror_columns_is_the_encoding_of_the_reflected_scan():
 
     M, w = np.diag([1.0, -1.0, 1.0]), np.array([0.1, -0.2, 0.3])
     np.testing.assert_allclose(so3_log(M @ so3_exp(w) @ M), MIRROR_SIGN[3:] * w, atol=1e-12)
+
+
+def test_scaled_world_is_the_encoding_of_the_scaled_scan():
+    enc = Encoder(5)
+    rng = np.random.default_rng(8)
+    az = rng.integers(-180, 180, 2000) + rng.uniform(0.1, 0.9, 2000)
+    xyz = np.array(
+        [
+            _point(a, d, z)
+            for a, d, z in zip(az, rng.uniform(2, 40, 2000), rng.uniform(-2, 3, 2000), strict=True)
+        ]
+    )
+    inten, ring = rng.random(2000), rng.integers(0, 4, 2000)  # ring 4 holds no point
+    m = enc.encode(xyz, inten, ring)
+    for s in (0.8, 1.25):
+        np.testing.assert_allclose(
+            scaled_world(m, s), enc.encode(xyz * s, inten, ring), rtol=1e-5, atol=1e-5
+        )
+    # Hand-computed: one point 10 m away, 1.5 m up, the world twice as large.
+    one = enc.encode(np.array([_point(30.5, 10.0, 1.5)]), np.array([0.5]), np.array([0]))
+    big = scaled_world(one, 2.0)
+    assert big[0, 0, 210] == np.float32(1.0)  # 3 m / H
+    assert big[1, 0, 210] == np.float32(np.log(10.0)) + np.float32(np.log(2.0))
+    assert big[2, 0, 210] == np.float32(0.5)
+    assert not big[:, 1:].any()  # the empty rings stay empty
+    # Batches of frames [K, 3, rings, cols] alike.
+    np.testing.assert_array_equal(scaled_world(np.stack([one, m]), 2.0)[0], big)

@@ -10,7 +10,7 @@ import torch
 
 from cnnslam.errors import ConfigError
 from cnnslam.geometry import make_pose, rot_z
-from cnnslam.lidar.encoding import Encoder
+from cnnslam.lidar.encoding import Encoder, scaled_world
 from cnnslam.nn.models import TranslationModel
 from cnnslam.training import datasets, load_train_config, train
 from cnnslam.types import GroundTruth, Scan
@@ -503,6 +503,26 @@ def test_intensity_augmentation_scales_or_drops_the_intensity_of_all_frames_alik
     assert kept.min() < 0.8 and kept.max() > 1.25  # spread over the range, both ways
     with pytest.raises(ConfigError, match="gain"):
         datasets.PairDataset([seq], 2, "t", np.ones(3), intensity_gain=0.5)
+
+
+def test_world_scale_augmentation_scales_geometry_and_translation_together():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(5, enc, seed=6)
+    x0, y0 = datasets.PairDataset([seq], 2, "Rt", np.ones(6))[1]
+    ds = datasets.PairDataset([seq], 2, "Rt", np.ones(6), seed=0, world_scale=1.2)
+    factors = []
+    for _ in range(40):
+        x, y = ds[1]
+        s = y[:3].numpy() / y0[:3].numpy()
+        assert np.allclose(s, s[0], rtol=1e-4)  # the translation times one factor
+        np.testing.assert_array_equal(y[3:].numpy(), y0[3:].numpy())  # the rotation kept
+        np.testing.assert_allclose(x.numpy(), scaled_world(x0.numpy(), s[0]), rtol=1e-5, atol=1e-5)
+        np.testing.assert_array_equal(x[:, 2].numpy(), x0[:, 2].numpy())  # the intensity kept
+        factors.append(float(s[0]))
+    assert min(factors) >= 1 / 1.2 - 1e-5 and max(factors) <= 1.2 + 1e-5
+    assert min(factors) < 0.95 and max(factors) > 1.05  # spread over the range, both ways
+    with pytest.raises(ConfigError, match="world scale"):
+        datasets.PairDataset([seq], 2, "t", np.ones(3), world_scale=0.9)
 
 
 def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path):

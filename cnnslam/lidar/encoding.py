@@ -158,6 +158,18 @@ def mirror_columns(m: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(m[..., ::-1])
 
 
+def scaled_world(m: np.ndarray, scale: float) -> np.ndarray:
+    """Matrices [..., 3, rings, cols] of the world scaled by `scale` about the sensor: every
+    point keeps its ring and cone, its height and depth grow by the factor, so channel 0 (h / H)
+    is multiplied by it and channel 1 (log depth) shifted by its log; the intensity and a ring
+    without points (all zero) stay. Exact where the depths stay above the encoder's floor."""
+    out = np.array(m, dtype=np.float32)
+    empty = (out == 0).all(axis=(-3, -1), keepdims=True)  # [..., 1, rings, 1]
+    out[..., 0, :, :] *= np.float32(scale)
+    out[..., 1, :, :] += np.float32(np.log(scale))
+    return np.where(empty, np.float32(0), out)
+
+
 def rotated_encodings(
     encoder: Encoder,
     xyz: np.ndarray,

@@ -31,7 +31,13 @@ from cnnslam.geometry import (
     step_motions,
 )
 from cnnslam.io.atomic import atomic_write
-from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, mirror_columns, rotated_encodings
+from cnnslam.lidar.encoding import (
+    MIRROR_SIGN,
+    Encoder,
+    mirror_columns,
+    rotated_encodings,
+    scaled_world,
+)
 from cnnslam.nn.regression import OUTPUTS
 
 log = logging.getLogger(__name__)
@@ -307,9 +313,10 @@ class PairDataset(Dataset):
     network must read the motion from the two frames instead of recognising the place and
     recalling its speed: a frame stride s (pairs n-s, n: s times the motion), time reversal
     (the pair swapped, the inverse motion; N = 1 only), small yaw turns of the sensor, the
-    mirror image (the world reflected in the sensor's x-z plane) and the intensity channel
-    scaled by a random gain in [1/g, g] (log-uniform) or dropped, so that the geometry must
-    carry the motion too.
+    mirror image (the world reflected in the sensor's x-z plane), the whole world scaled about
+    the sensor by a factor in [1/w, w] (log-uniform; the translation scales with it, so the same
+    scene shows another speed) and the intensity channel scaled by a random gain in [1/g, g]
+    (log-uniform) or dropped, so that the geometry must carry the motion too.
     """
 
     def __init__(
@@ -325,9 +332,12 @@ class PairDataset(Dataset):
         mirror_prob: float = 0.0,
         intensity_gain: float = 1.0,
         intensity_drop_prob: float = 0.0,
+        world_scale: float = 1.0,
     ) -> None:
         if intensity_gain < 1.0 or not 0.0 <= intensity_drop_prob <= 1.0:
             raise ConfigError("intensity gain must be >= 1 and its drop probability in [0, 1]")
+        if world_scale < 1.0:
+            raise ConfigError(f"world scale must be >= 1 (a range [1/w, w]), found {world_scale}")
         self.seqs = sequences
         self.n = n_previous
         self.cols = OUTPUTS[kind]
@@ -341,6 +351,7 @@ class PairDataset(Dataset):
         self.mirror_prob = mirror_prob
         self.log_gain = np.log(intensity_gain)
         self.intensity_drop_prob = intensity_drop_prob
+        self.log_world = np.log(world_scale)
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -367,7 +378,7 @@ class PairDataset(Dataset):
 
     def _draw(self, i: int, f: int) -> dict:
         """One draw of the augmentations for a sample ending at frame f of sequence i."""
-        d = {"stride": 1, "reverse": False, "shift": 0, "mirror": False, "gain": None}
+        d = {"stride": 1, "reverse": False, "shift": 0, "mirror": False, "gain": None, "world": 1.0}
         if self.max_stride > 1:
             d["stride"] = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
         if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
@@ -383,6 +394,10 @@ class PairDataset(Dataset):
             # distance on a test log with the intensity channel zeroed, 71 % with it doubled.
             drop = self.rng.random() < self.intensity_drop_prob
             d["gain"] = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
+        if self.log_world > 0:
+            # The shipped CNN-t, shown its test logs scaled by 0.9 or 1.1, read 40-50 % of the
+            # change in speed from its prior (the scene) instead of the scans' geometry.
+            d["world"] = float(np.exp(self.rng.uniform(-self.log_world, self.log_world)))
         return d
 
     def _sample(self, i: int, f: int, d: dict) -> tuple[torch.Tensor, torch.Tensor]:
@@ -409,6 +424,9 @@ class PairDataset(Dataset):
             frames, target = mirror_columns(frames), target * MIRROR_SIGN
         if d["gain"] is not None:
             frames[:, 2] *= np.float32(d["gain"])
+        if d["world"] != 1.0:
+            frames = scaled_world(frames, d["world"])
+            target = np.r_[target[:3] * d["world"], target[3:]]
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
 

@@ -100,6 +100,7 @@ class DataSection(_Section):
     augment_mirror_prob: float = 0.0  # share of samples reflected left-right (y -> -y)
     augment_intensity_gain: float = 1.0  # intensity of a sample times [1/g, g] (log-uniform)
     augment_intensity_drop_prob: float = 0.0  # share of samples with the intensity zeroed
+    augment_world_scale: float = 1.0  # the world (and the translation) times [1/w, w]
     # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
     # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
     drift_window: int = Field(1, ge=1)
@@ -495,6 +496,7 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         mirror_prob=d.augment_mirror_prob,
         intensity_gain=d.augment_intensity_gain,
         intensity_drop_prob=d.augment_intensity_drop_prob,
+        world_scale=d.augment_world_scale,
         **kw,
     )
     va = PairDataset(val_seqs, n, kind, scale)
