@@ -14,6 +14,11 @@ its square root only.
 CNN-R: T_n = T_{n-1} [R_cnn | t_gt], the KITTI rotation error and the per-frame angle error.
 Quick (cached encodings, a few seconds), for use during training. --mirror: each estimate the
 mean over the frames and their mirror image (config model.mirror_average).
+--world-scale S: the scale response of a CNN-t. Every frame is the encoding of its world scaled
+by S about the sensor (encoding.scaled_world: heights and depths times S), so the true motion is
+S times the logged one; the estimates are divided by S before scoring. A network that reads the
+motion from the geometry keeps the path ratio at 1; one that reads it from what the scene looks
+like (its prior) moves it towards 1 / S.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from benchmark import (  # noqa: E402
 )
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
+from cnnslam.lidar.encoding import scaled_world  # noqa: E402
 from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
 
@@ -53,6 +59,21 @@ def logs(args) -> tuple[list[tuple[str, Path, Path]], int]:
                 raise SystemExit(f"{log}: no such log (build it with cnnslam dataset)")
             out.append((s if len(args.data) == 1 else f"{Path(d).name}/{s}", log, Path(c)))
     return out, max(4, *(len(r[0]) for r in out))
+
+
+class ScaledWorld:
+    """A TranslationModel shown every frame's world scaled by `scale`; its estimates divided by
+    it, so that they are comparable with the logged motion."""
+
+    def __init__(self, model, scale: float) -> None:
+        self.model, self.scale = model, float(scale)
+
+    def __getattr__(self, name: str):
+        return getattr(self.model, name)
+
+    def push(self, image: np.ndarray):
+        out = self.model.push(scaled_world(image, self.scale))
+        return None if out is None else (out[0] / self.scale, out[1] / self.scale**2)
 
 
 def eval_rotation(args, rows, w: int) -> None:
@@ -79,7 +100,13 @@ def main() -> None:
     ap.add_argument("--cache-dir", nargs="+", default=[str(ROOT / "data" / "cache")])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--mirror", action="store_true", help="average with the mirror image")
+    ap.add_argument(
+        "--world-scale", type=float, default=1.0, metavar="S",
+        help="CNN-t: the frames of a world S times as large, estimates divided by S",
+    )  # fmt: skip
     args = ap.parse_args()
+    if args.world_scale <= 0:
+        raise SystemExit(f"--world-scale: a positive factor, found {args.world_scale}")
     kind = load_checkpoint(args.checkpoint).net_config.get("kind", "t")
     rows, w = logs(args)
     if "R" in kind:
@@ -87,6 +114,8 @@ def main() -> None:
     if "t" not in kind:
         return
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
+    if args.world_scale != 1.0:
+        model = ScaledWorld(model, args.world_scale)
     results = []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
     widths = (w, 6, 8, 7, 9, 11, 22, 6)
