@@ -10,6 +10,14 @@
 #   cnnslam train configs/train/finetune_t_n2_world.yaml   # this
 #   python tools/export_model.py runs/finetune-t-n2-world/ema.pt cnnslam/weights/cnn_t.pt \
 #       --half --recipe configs/train/finetune_t_n2_world.yaml
+# The first half of the shipped recipe, alone not shipped (session 15, 9 epochs of 215-338 s,
+# 40 min): ema_val_t_err_m 0.0778 0.0737 0.0717 0.0708 0.0712 0.0720 0.0723 0.0725 0.0727.
+# ema.pt over the six 1000-scan logs 2.42 % (long 1.44 / 2.43 / 2.45, fresh 1.15 / 2.73 /
+# 4.56) against 0eec2ad's 2.14 %, 3.23 % on the 300-scan logs against 2.38. It does read the
+# scale from the geometry now (tools/eval_checkpoint.py --world-scale S, the six logs' path
+# ratios): x0.9 0.983-1.060 and x1.1 0.979-1.044 against 0.988-1.062 unscaled, where 0eec2ad
+# gives 1.002-1.089 and 0.926-0.994 (a 10 % change read as about 6 %). The logs' own biases
+# stay (fresh 10 +6 %, long 09 and 10 +3 %): they come from the scenes, not a remembered speed.
 network:
   kind: t
   n_previous: 2
