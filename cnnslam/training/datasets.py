@@ -395,8 +395,8 @@ class PairDataset(Dataset):
             drop = self.rng.random() < self.intensity_drop_prob
             d["gain"] = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
         if self.log_world > 0:
-            # The shipped CNN-t, shown its test logs scaled by 0.9 or 1.1, read 40-50 % of the
-            # change in speed from its prior (the scene) instead of the scans' geometry.
+            # The CNN-t of 0eec2ad, shown its test logs scaled by 0.9 or 1.1, read about 40 % of
+            # the change in speed from its prior (the scene) instead of the scans' geometry.
             d["world"] = float(np.exp(self.rng.uniform(-self.log_world, self.log_world)))
         return d
 
