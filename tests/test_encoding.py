@@ -23,6 +23,15 @@ def _point(az_deg: float, depth: float, z: float) -> list[float]:
     return [depth * np.cos(a), depth * np.sin(a), z]
 
 
+def _random_cloud(rng, n: int, rings: int):
+    """n points 2-40 m away on rings 0..rings-1, each inside its 1 deg cone (away from the
+    edges, where float rounding may pick either): (xyz, intensity, ring)."""
+    az = rng.integers(-180, 180, n) + rng.uniform(0.1, 0.9, n)
+    d, z = rng.uniform(2, 40, n), rng.uniform(-2, 3, n)
+    xyz = np.array([_point(a, r, h) for a, r, h in zip(az, d, z, strict=True)])
+    return xyz, rng.random(n), rng.integers(0, rings, n)
+
+
 def test_shape_per_resolution_and_rings():
     for rings in (16, 32, 64, 128):
         assert Encoder(rings).shape == (3, rings, 360)
@@ -128,16 +137,7 @@ def _timed(enc, scan):
 
 def test_mirror_columns_is_the_encoding_of_the_reflected_scan():
     enc = Encoder(4)
-    rng = np.random.default_rng(5)
-    # Points inside their cones (away from the edges, where float rounding may pick either).
-    az = rng.integers(-180, 180, 3000) + rng.uniform(0.1, 0.9, 3000)
-    xyz = np.array(
-        [
-            _point(a, d, z)
-            for a, d, z in zip(az, rng.uniform(2, 40, 3000), rng.uniform(-2, 3, 3000), strict=True)
-        ]
-    )
-    inten, ring = rng.random(3000), rng.integers(0, 4, 3000)
+    xyz, inten, ring = _random_cloud(np.random.default_rng(5), 3000, rings=4)
     m = enc.encode(xyz, inten, ring)
     reflected = enc.encode(xyz * [1.0, -1.0, 1.0], inten, ring)
     # Equal but for float rounding of the interpolation weights (w against 1 - w).
@@ -154,15 +154,7 @@ def test_mirror_columns_is_the_encoding_of_the_reflected_scan():
 
 def test_scaled_world_is_the_encoding_of_the_scaled_scan():
     enc = Encoder(5)
-    rng = np.random.default_rng(8)
-    az = rng.integers(-180, 180, 2000) + rng.uniform(0.1, 0.9, 2000)
-    xyz = np.array(
-        [
-            _point(a, d, z)
-            for a, d, z in zip(az, rng.uniform(2, 40, 2000), rng.uniform(-2, 3, 2000), strict=True)
-        ]
-    )
-    inten, ring = rng.random(2000), rng.integers(0, 4, 2000)  # ring 4 holds no point
+    xyz, inten, ring = _random_cloud(np.random.default_rng(8), 2000, rings=4)  # ring 4 empty
     m = enc.encode(xyz, inten, ring)
     for s in (0.8, 1.25):
         np.testing.assert_allclose(
