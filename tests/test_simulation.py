@@ -227,6 +227,10 @@ def test_chunks_cut_a_trajectory_into_short_drives_in_new_worlds(tmp_path):
     assert out["built"] == ["k-001", "car-000"]  # every 2nd sequence from the 2nd
     mot = np.load(tmp_path / "enc" / "k-001.motion.npy")
     assert mot.shape == (8, 4, 4) and np.allclose(mot[1:, 0, 3], 0.5, atol=0.02)
+    shifted = {**cfg, "chunks": [{**cfg["chunks"][0], "first_scan": 5}]}
+    assert [s.get("start_scan") for s in load_config(shifted)["sequences"]] == [5, 15]
+    with pytest.raises(SimulationError, match="first_scan 30 is not a scan"):
+        load_config({**cfg, "chunks": [{**cfg["chunks"][0], "first_scan": 30}]})
     with pytest.raises(SimulationError, match="unknown keys"):
         load_config({"chunks": [{"prefix": "x", "lenght": 3}]})
     with pytest.raises(SimulationError, match="start_scan 40"):

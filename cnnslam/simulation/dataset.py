@@ -38,15 +38,16 @@ _SEQ_KEYS = {
 _CHUNK_SHARED = (
     "split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps", "convoy",
 )  # fmt: skip
-_CHUNK_KEYS = {"prefix", "trajectory", "seconds", "count", "chunk_scans", "every_scans", "worlds",
-               "seed", *_CHUNK_SHARED}  # fmt: skip
+_CHUNK_KEYS = {"prefix", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
+               "first_scan", "worlds", "seed", *_CHUNK_SHARED}  # fmt: skip
 
 
 def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
     """Short drives, each through its own seeded world: many places for training (see README).
 
-    A chunk block with a trajectory cuts it into pieces of chunk_scans taken every every_scans;
-    one with seconds makes count random drives. Worlds cycle through the given kinds.
+    A chunk block with a trajectory cuts it into pieces of chunk_scans taken every every_scans
+    from first_scan on (another first_scan: other pieces of the same trajectory); one with
+    seconds makes count random drives. Worlds cycle through the given kinds.
     """
     out = []
     for k, raw in enumerate(chunks):
@@ -66,7 +67,13 @@ def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
 
             n_poses = len(read_kitti_poses(c["trajectory"]))
             length, every = int(c.get("chunk_scans", 50)), int(c.get("every_scans", 250))
-            starts = range(0, max(n_poses - length, 1), max(every, 1))
+            first = int(c.get("first_scan", 0))
+            if not 0 <= first < n_poses:
+                raise SimulationError(
+                    f"dataset chunk block {k}: first_scan {first} is not a scan of "
+                    f"{c['trajectory']} ({n_poses} poses)"
+                )
+            starts = range(first, max(n_poses - length, first + 1), max(every, 1))
             extra = [{"trajectory": c["trajectory"], "start_scan": s, "max_scans": length}
                      for s in starts]  # fmt: skip
         else:
