@@ -1,8 +1,8 @@
-# More scenes for CNN-t (session 16): the shipped CNN-t fits the drives it trained on most
-# closely (frame error 0.044 m on the first set, 0.064 on extra4, 0.073 on the validation drives
-# it never saw), so distinct worlds are what it lacks. The pieces of KITTI 00-07 between those of
-# extra3/extra4 (first_scan 52), through 234 worlds no other set drives (seeds 160000-167000),
-# country and urban alike, half of them with a tilted mount. 9,360 scans (2.5 GB):
+# More scenes for CNN-t (session 16): the 234 new worlds of extra4 moved the held-out logs
+# most in session 15, so more distinct worlds again. The pieces of KITTI 00-07 between those of
+# extra3/extra4 (first_scan 52), through 228 worlds no other set drives (seeds
+# 160000-167000), country and urban alike, half of them with a tilted mount. 9,120 scans
+# (2.4 GB):
 #   cnnslam dataset configs/dataset/extra6_chunks.yaml -o data/enc-extra6 --encoded 1.0 [--shard 0/2]
 root: ../../../shared/data/kitti_odometry/poses
 defaults:

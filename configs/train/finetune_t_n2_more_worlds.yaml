@@ -1,9 +1,7 @@
 # Stage after finetune_t_n2_world_scenes.yaml (session 16): its moving average trained on with
 # 456 more drives through new worlds (configs/dataset/extra5_chunks.yaml, extra6_chunks.yaml:
-# the KITTI 00-07 pieces between the earlier sets' ones). The shipped CNN-t fits the drives it
-# trained on longest far closer than new ones (frame error 0.044 m on the first set, 0.064 on
-# extra4, 0.073 on validation drives it never saw): it knows places, so more places is what
-# it needs. In order:
+# the KITTI 00-07 pieces between the earlier sets' ones). Session 15's 234 new worlds were what
+# moved the held-out logs most. In order:
 #   (finetune_t_n2_world_scenes.yaml, then)
 #   cnnslam dataset configs/dataset/extra5_chunks.yaml -o data/enc-extra5 --encoded 1.0
 #   cnnslam dataset configs/dataset/extra6_chunks.yaml -o data/enc-extra6 --encoded 1.0
