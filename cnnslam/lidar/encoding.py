@@ -97,11 +97,11 @@ class Encoder:
         z = xyz[:, 2]
         ring = np.asarray(ring)
         intensity = np.asarray(intensity, dtype=np.float32)
-        x, y = np.ascontiguousarray(xyz[:, 0]), np.ascontiguousarray(xyz[:, 1])
+        x, y = np.array(xyz[:, 0]), np.array(xyz[:, 1])  # contiguous, writable copies
         depth = np.sqrt(x * x + y * y)
         # Column floor((azimuth + 180 deg) / R); azimuth +180 deg is the same cone as -180 deg.
         # torch's atan2 is vectorised, numpy's float32 one is not (0.4 against 4.6 ms for 120k
-        # points on this CPU, the same values); both need contiguous inputs to be fast.
+        # points on this CPU; the last bit differs for about 2 points in a million).
         azimuth = torch.atan2(torch.from_numpy(y), torch.from_numpy(x)).numpy()
         col = ((azimuth + np.pi) * (cols / (2 * np.pi))).astype(np.int32)
         col[col >= cols] -= cols
