@@ -6,27 +6,26 @@
 
 Per set: the drives scored (evenly spaced over the sorted names, at most --max-drives), their
 sweeps, the mean per-sweep translation error (m), the path ratio (estimated / true distance,
-pooled over the set). A set the model trained on long read much closer than drives it never saw
-(the validation set of configs/dataset/val_chunks.yaml) says it has learned the places: more
-distinct ones is what helps it.
+pooled over the set). Each drive is read with the trainer's loader (`load_encoded`), so a set of
+another encoder layout than the model's is refused. To ask whether a model has learned its
+training places, compare sets built alike (e.g. extra4 against extra5): sets of different kinds
+of drive differ by more than that.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cnnslam.errors import CnnSlamError  # noqa: E402
+from cnnslam.errors import CnnSlamError
+from cnnslam.training.datasets import ENCODED_SUFFIX, load_encoded
 
 
 def drives(folder: Path, max_drives: int) -> list[Path]:
     """The encoded drives (*.images.npy with their .motion.npy) of a set, evenly spaced."""
-    found = sorted(folder.glob("*.images.npy"))
+    found = sorted(folder.glob(f"*{ENCODED_SUFFIX}"))
     if not found:
         raise SystemExit(f"{folder}: no *.images.npy drives (see cnnslam dataset --encoded)")
     pick = np.unique(np.linspace(0, len(found) - 1, min(max_drives, len(found))).astype(int))
@@ -34,21 +33,19 @@ def drives(folder: Path, max_drives: int) -> list[Path]:
 
 
 def score_set(model, paths: list[Path]) -> dict:
-    """Mean sweep error (m), path ratio and sweep count of `model` (a TranslationModel: reset,
-    push) over the drives; the motion file's row f is frame f in frame f - 1 (row 0: none)."""
+    """Mean sweep error (m), path ratio and sweep count of `model` (a TranslationModel: encoder,
+    reset, push) over the drives; motion row f is frame f in frame f - 1 (row 0: none)."""
+    encoder = model.encoder()
     errs, d_est, d_gt = [], 0.0, 0.0
     for p in paths:
-        motion_path = p.with_name(p.name.replace(".images.npy", ".motion.npy"))
-        if not motion_path.is_file():
-            raise SystemExit(f"{p}: no {motion_path.name} beside it")
-        images = np.load(p, mmap_mode="r")
-        motion = np.load(motion_path)
-        if len(motion) != len(images):
-            raise SystemExit(f"{motion_path}: {len(motion)} motions for {len(images)} frames")
+        try:
+            seq = load_encoded(p, encoder)
+        except (CnnSlamError, OSError, ValueError) as e:
+            raise SystemExit(f"{p}: {e}") from None
         model.reset()
-        est = [model.push(np.asarray(f, dtype=np.float32)) for f in images]
+        est = [model.push(np.asarray(f, dtype=np.float32)) for f in seq.images]
         t = np.array([e[0] for e in est if e is not None]).reshape(-1, 3)
-        gt = motion[len(images) - len(t) :, :3, 3]
+        gt = seq.motion[len(seq.images) - len(t) :, :3, 3]
         errs.append(np.linalg.norm(t - gt, axis=1))
         d_est += float(np.linalg.norm(t, axis=1).sum())
         d_gt += float(np.linalg.norm(gt, axis=1).sum())
