@@ -1,4 +1,4 @@
-# Stage after finetune_t_n2_more_worlds2.yaml (session 17, not yet judged): its moving average
+# Stage after finetune_t_n2_more_worlds2.yaml (session 17): its moving average
 # trained on with 456 more drives through new worlds (configs/dataset/extra9_chunks.yaml,
 # extra10_chunks.yaml), as each set of new worlds so far lowered the held-out error. In order:
 #   (finetune_t_n2_more_worlds2.yaml, then)
@@ -7,6 +7,12 @@
 #   cnnslam train configs/train/finetune_t_n2_more_worlds3.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-more-worlds3/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh   # ship if it beats stage 2
+#   python tools/export_model.py runs/finetune-t-n2-more-worlds3/ema.pt cnnslam/weights/cnn_t.pt \
+#       --half --recipe configs/train/finetune_t_n2_more_worlds3.yaml
+# Shipped (session 17, 10 epochs of 210-235 s, 36 min): ema_val_t_err_m 0.0668 0.0638 0.0631
+# 0.0628 0.0621 0.0622 0.0624 0.0626 0.0627 0.0628. The export (float16) over the six 1000-scan
+# logs 1.47 % (long 1.09 / 1.85 / 1.02, fresh 0.79 / 1.84 / 2.15) against the model before's
+# 1.61 %; on the 300-scan logs 1.81 % against 2.52 %.
 network:
   kind: t
   n_previous: 2
