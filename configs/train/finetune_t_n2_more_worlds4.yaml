@@ -1,4 +1,4 @@
-# Stage after finetune_t_n2_more_worlds3.yaml (prepared in session 17, not yet trained): its
+# Stage after finetune_t_n2_more_worlds3.yaml (session 17, trained, not shipped): its
 # moving average trained on with 458 more drives through new worlds
 # (configs/dataset/extra11_chunks.yaml, extra12_chunks.yaml), as each set of new worlds so far
 # lowered the held-out error (2.06 -> 1.79 -> 1.61 -> 1.47 % over the six 1000-scan logs). In order:
@@ -8,6 +8,10 @@
 #   cnnslam train configs/train/finetune_t_n2_more_worlds4.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-more-worlds4/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh   # ship if under 1.47 %
+# Session 17 (10 epochs, 36 min): ema_val_t_err_m 0.0679 0.0636 0.0625 0.0626 0.0621 0.0618
+# 0.0616 0.0621 ...; its float32 ema.pt over the six 1000-scan logs 1.56 % (long 1.13 / 1.73 /
+# 1.01, fresh 1.01 / 2.11 / 2.28) against 1.45 % for the shipped stage's float32 ema.pt. The
+# float16 export and the 300-scan logs are not yet run.
 network:
   kind: t
   n_previous: 2
