@@ -180,3 +180,35 @@ def test_a_network_grown_to_more_pairs_gives_its_outputs_until_trained(rank):
     assert not torch.allclose(big(x)[0], net(x[:, 2:])[0])
     with pytest.raises(ValueError, match="grow, not shrink"):
         net.with_previous(1)
+
+
+@pytest.mark.parametrize("batch_norm", [False, True])
+def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(batch_norm, tmp_path):
+    from cnnslam.nn.checkpoint import load_network, save_checkpoint
+
+    torch.manual_seed(5)
+    cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
+    net = OdometryNet(cfg).eval()
+    deep = net.deepened(2).eval()
+    assert deep.config.extra_convs == 2 and deep.config.feature_shape() == (8, 2, 45)
+    x = torch.rand(2, 3, 3, 16, 360) * 3
+    for a, b in zip(deep(x), net(x), strict=True):
+        torch.testing.assert_close(a, b)
+    # The new blocks are in use: a nonzero residual changes the outputs.
+    with torch.no_grad():
+        block = deep.cnn.rest[-1]
+        (block.norm.weight if batch_norm else block.conv.weight).fill_(0.5)
+    assert not torch.allclose(deep(x)[0], net(x)[0])
+    # Streaming (the split first layer) gives the batch result, and the file round-trips.
+    model = TranslationModel(deep, {"n_rings": 16, "resolution_deg": 1.0})
+    frames = x[0].numpy()
+    outs = [model.push(f) for f in frames]
+    np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
+    save_checkpoint(tmp_path / "deep.pt", deep, {"n_rings": 16})
+    back, _ = load_network(tmp_path / "deep.pt")
+    assert back.config.extra_convs == 2
+    torch.testing.assert_close(back.eval()(x)[0], deep(x)[0])
+    with pytest.raises(ValueError, match="gain, not lose"):
+        deep.deepened(1)
+    with pytest.raises(ValueError, match="extra_convs"):
+        OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12, extra_convs=-1))

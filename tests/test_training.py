@@ -312,6 +312,20 @@ def test_whole_network_initialised_for_fine_tuning_and_other_architectures_rejec
     with pytest.raises(ConfigError, match="init_from"):
         train(cfg)
     cfg["network"]["fc_rank"] = 0
+    cfg["network"]["extra_convs"] = 1  # so is a deeper CNN part, until the file is deepened too
+    with pytest.raises(ConfigError, match="init_from"):
+        train(cfg)
+    from cnnslam.nn.checkpoint import load_checkpoint, load_network, save_checkpoint
+
+    net, ckpt = load_network(first["last"])
+    save_checkpoint(tmp_path / "deep.pt", net.deepened(1), ckpt.encoder)
+    cfg["init_from"] = str(tmp_path / "deep.pt")
+    cfg["output"]["dir"] = str(tmp_path / "deep")
+    deep = load_checkpoint(train(cfg)["last"])
+    assert deep.net_config["extra_convs"] == 1
+    new = [k for k in deep.state_dict if k not in a]
+    assert new and all(k.startswith("cnn.rest.") for k in new)
+    cfg["network"]["extra_convs"] = 0
     # A file written before fc_rank existed: the missing field means the full layer.
     blob = torch.load(first["last"], weights_only=True)
     old = json.loads(blob["net_config"])

@@ -10,6 +10,8 @@ product (SVD): a regression network of a few MB. The change to the outputs is pr
 fine-tune the factored file (init_from, network.fc_rank: R) when it matters.
 --n-previous N grows a regression network to N previous frames; the new pairs' weights start at
 zero, so the file gives the old outputs until fine-tuned (init_from, network.n_previous: N).
+--extra-convs K deepens a regression network's CNN part to K residual convolutions after its last
+pooling; the new ones start as the identity (init_from, network.extra_convs: K).
 """
 
 from __future__ import annotations
@@ -31,18 +33,27 @@ def main() -> None:
     ap.add_argument("--half", action="store_true", help="store float16 weights")
     ap.add_argument("--fc-rank", type=int, default=0, help="factor the first FC layer to rank R")
     ap.add_argument("--n-previous", type=int, default=0, help="grow to N previous frames")
+    ap.add_argument("--extra-convs", type=int, default=0, help="deepen to K residual convs")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
-    if (args.fc_rank or args.n_previous) and not isinstance(net, OdometryNet):
-        raise SystemExit(f"{args.checkpoint}: --fc-rank, --n-previous: for regression networks")
+    if (args.fc_rank or args.n_previous or args.extra_convs) and not isinstance(net, OdometryNet):
+        raise SystemExit(
+            f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs: for regression networks"
+        )
     if args.n_previous:
         try:
             net = net.with_previous(args.n_previous)
         except ValueError as e:
             raise SystemExit(f"{args.checkpoint}: {e}") from None
         print(f"grown to N = {args.n_previous}: the new pairs' weights are zero")
+    if args.extra_convs:
+        try:
+            net = net.deepened(args.extra_convs)
+        except ValueError as e:
+            raise SystemExit(f"{args.checkpoint}: {e}") from None
+        print(f"deepened to {args.extra_convs} residual convolutions, each the identity")
     c = net.config
     # One random input for both checks: N+1 frames, or a classifier's M_{n-1} and 4 candidates.
     if isinstance(net, OdometryNet):

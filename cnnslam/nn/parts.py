@@ -31,6 +31,9 @@ class NetConfig:
     n_rings: int = 64
     cols: int = 360
     channels: list[int] = field(default_factory=lambda: [16, 32, 64])
+    # Residual 3x3 convolutions after the last pooling, at the last width: more depth where the
+    # features are coarse, the paper's 45 x 8 x 64 output unchanged (ResidualConv).
+    extra_convs: int = 0
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -61,6 +64,8 @@ class NetConfig:
             raise ValueError(f"network kind must be t, R or Rt, found {self.kind!r}")
         if self.n_previous < 1:
             raise ValueError(f"n_previous must be >= 1, found {self.n_previous}")
+        if self.extra_convs < 0:
+            raise ValueError(f"extra_convs must be >= 0, found {self.extra_convs}")
         if not 0 <= self.fc_rank <= self.hidden:
             raise ValueError(
                 f"fc_rank must be 0 (full) or 1..hidden={self.hidden}, found {self.fc_rank}"
@@ -70,10 +75,26 @@ class NetConfig:
             raise ValueError(f"input {self.n_rings}x{self.cols} too small for {self.channels}")
 
 
+class ResidualConv(nn.Module):
+    """x -> relu(x + conv(x)), no pooling. Starts as the identity on the non-negative features it
+    follows (the last BatchNorm's scale, or without one the kernel, at zero), so a trained network
+    deepened with it (OdometryNet.deepened) gives its old outputs until trained on."""
+
+    def __init__(self, c: int, batch_norm: bool = False) -> None:
+        super().__init__()
+        self.conv = nn.Conv2d(c, c, 3, padding=1, bias=not batch_norm)
+        self.norm = nn.BatchNorm2d(c) if batch_norm else nn.Identity()
+        for w in [self.norm.weight] if batch_norm else [self.conv.weight, self.conv.bias]:
+            nn.init.zeros_(w)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.relu(x + self.norm(self.conv(x)))
+
+
 class CnnPart(nn.Module):
     """Pair features of the paper's shared CNN part, with the first layer split per frame."""
 
-    def __init__(self, channels: list[int], batch_norm: bool = False) -> None:
+    def __init__(self, channels: list[int], batch_norm: bool = False, extra_convs: int = 0) -> None:
         super().__init__()
         c1 = channels[0]
         self.c1 = c1
@@ -88,6 +109,7 @@ class CnnPart(nn.Module):
         layers: list[nn.Module] = [*norm(c1), nn.ReLU(), nn.MaxPool2d(2)]
         for cin, cout in zip(channels[:-1], channels[1:], strict=True):
             layers += [nn.Conv2d(cin, cout, 3, padding=1), *norm(cout), nn.ReLU(), nn.MaxPool2d(2)]
+        layers += [ResidualConv(channels[-1], batch_norm) for _ in range(extra_convs)]
         self.rest = nn.Sequential(*layers)
 
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:

@@ -26,7 +26,7 @@ class OdometryNet(nn.Module):
         super().__init__()
         config.validate()
         self.config = config
-        self.cnn = CnnPart(config.channels, config.batch_norm)
+        self.cnn = CnnPart(config.channels, config.batch_norm, config.extra_convs)
         c, h, w = config.feature_shape()
         n_in, r = config.n_previous * c * h * w, config.fc_rank
         fc = (
@@ -101,6 +101,19 @@ class OdometryNet(nn.Module):
         pad = w.new_zeros(w.shape[0], w.shape[1] // n_old * (n_previous - n_old))
         state["head.2.weight"] = torch.cat([w, pad], dim=1)
         out.load_state_dict(state)
+        return out
+
+    def deepened(self, extra_convs: int) -> OdometryNet:
+        """A copy with extra_convs residual convolutions at the end of the CNN part (more than
+        it has: the new ones appended, each the identity until trained), otherwise the same
+        weights, so it gives this network's outputs."""
+        n_old = self.config.extra_convs
+        if extra_convs <= n_old:
+            raise ValueError(f"the network has {n_old} extra convolutions; it can gain, not lose")
+        out = OdometryNet(NetConfig(**{**self.config.to_dict(), "extra_convs": int(extra_convs)}))
+        own = out.state_dict()
+        own.update(self.state_dict())  # the new blocks' keys are not in this network's
+        out.load_state_dict(own)
         return out
 
     def output_scale(self) -> torch.Tensor:
