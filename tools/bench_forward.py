@@ -3,7 +3,8 @@
 
 Naive: every pair (M_n, M_{n-k}) through the whole network. Streaming: the first layer of each
 frame computed once and cached (TranslationModel.push). Also times the encoding of a 120k-point
-64-ring scan.
+64-ring scan. Random weights, the paper's plain layers by default; --like CKPT times the
+architecture of a checkpoint (its widths, BatchNorm, factored FC, extra convolutions) at each N.
 """
 
 from __future__ import annotations
@@ -32,10 +33,12 @@ def _best_ms(fn, repeats: int) -> float:
     return 1e3 * float(np.median(times))
 
 
-def bench_model(n: int, rings: int, repeats: int) -> tuple[float, float]:
-    """(naive, streaming) milliseconds per frame for N = n."""
+def bench_model(n: int, rings: int, repeats: int, arch: dict | None = None) -> tuple[float, float]:
+    """(naive, streaming) milliseconds per frame for N = n; arch: NetConfig fields (a
+    checkpoint's architecture) other than N and the ring count."""
     torch.manual_seed(0)
-    net = OdometryNet(NetConfig(n_previous=n, n_rings=rings)).eval()
+    fields = {k: v for k, v in (arch or {}).items() if k not in ("n_previous", "n_rings")}
+    net = OdometryNet(NetConfig(**{**fields, "n_previous": n, "n_rings": rings})).eval()
     enc = {"n_rings": rings, "resolution_deg": 1.0, "height_norm_m": 3.0, "min_depth_m": 1.0}
     model = TranslationModel(net, enc)
     frames = np.random.default_rng(0).normal(size=(n + 1, 3, rings, 360)).astype(np.float32)
@@ -70,13 +73,26 @@ def main() -> None:
     ap.add_argument("--rings", type=int, default=64, help="rows of the encoded matrix")
     ap.add_argument("--repeats", type=int, default=10, help="timed runs per figure (median)")
     ap.add_argument("--n", type=int, nargs="+", default=[1, 2, 3, 5, 7], help="values of N")
+    ap.add_argument("--like", metavar="CKPT", help="time this checkpoint's architecture")
     args = ap.parse_args()
+    arch = None
+    if args.like:
+        from cnnslam.errors import CheckpointError
+        from cnnslam.nn.checkpoint import load_checkpoint
+
+        try:
+            arch = load_checkpoint(args.like).net_config
+        except CheckpointError as e:
+            raise SystemExit(str(e)) from None
+        if arch.get("kind") == "classifier":
+            raise SystemExit(f"{args.like}: a classifier; --like takes a regression network")
     torch.set_num_threads(args.threads)
     print(f"encode 120k points, 64 x 360: {bench_encode(args.repeats):.2f} ms")
-    print(f"CNN-t forward per frame, {args.rings} x 360, {args.threads} threads")
+    what = f"the architecture of {args.like}" if args.like else "the paper's plain layers"
+    print(f"CNN-t forward per frame, {args.rings} x 360, {args.threads} threads, {what}")
     print(f"{'N':>3} {'naive ms':>10} {'streaming ms':>13} {'paper CPU ms':>13}")
     for n in args.n:
-        naive, stream = bench_model(n, args.rings, args.repeats)
+        naive, stream = bench_model(n, args.rings, args.repeats, arch)
         print(f"{n:>3} {naive:>10.1f} {stream:>13.1f} {PAPER_CPU_MS.get(n, float('nan')):>13}")
 
 

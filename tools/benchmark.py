@@ -275,15 +275,16 @@ def run_peer(name: str, log: Path, n: int | None) -> Run:
 # Table I -------------------------------------------------------------------------------------
 
 
-def forward_times(repeats: int, rings: int) -> dict[int, dict]:
-    """Naive and streaming forward ms per frame of CNN-t for each N (tools/bench_forward.py)."""
+def forward_times(repeats: int, rings: int, arch: dict) -> dict[int, dict]:
+    """Naive and streaming forward ms per frame of CNN-t for each N (tools/bench_forward.py),
+    with the architecture `arch` (the evaluated CNN-t's) at every N."""
     import torch
     from bench_forward import bench_model
 
     torch.set_num_threads(THREADS)
     out = {}
     for n in TABLE1_N:
-        naive, streaming = bench_model(n, rings, repeats)
+        naive, streaming = bench_model(n, rings, repeats, arch)
         out[n] = {"naive_ms": naive, "streaming_ms": streaming}
         log.info("Table I: N=%d naive %.1f ms, streaming %.1f ms", n, naive, streaming)
     return out
@@ -402,7 +403,7 @@ def run_benchmark(args) -> dict:
 
     # Table I: timing for every N; t_err only for N with a trained checkpoint.
     rings = t_model.net.config.n_rings
-    times = forward_times(args.repeats, rings)
+    times = forward_times(args.repeats, rings, t_model.net.config.to_dict())
     checkpoints = dict(args.checkpoints)
     checkpoints.setdefault(t_model.n_previous, args.model)
     gts = {s: ground_truth(p, n) for s, p in logs.items()}
@@ -647,7 +648,8 @@ def markdown(r: dict) -> str:
         "## Table I: number of previous frames N",
         "",
         "Forward time per frame of CNN-t on the CPU (our figures: "
-        f"{m['threads']} threads, 64 x 360 input, random weights; *naive* runs every pair through "
+        f"{m['threads']} threads, 64 x 360 input, random weights in the evaluated CNN-t's "
+        "architecture at every N; *naive* runs every pair through "
         "the whole network, *streaming* caches each frame's first layer as the pipeline does). "
         "t_err: CNN-t with ground-truth rotations on the test sequences, pooled KITTI metric. "
         "CNN-R: its rotations with ground-truth translations, pooled r_err (deg/100m). CNN-Rt: "

@@ -10,6 +10,12 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+#   python tools/export_model.py runs/finetune-t-n2-deep2/ema.pt cnnslam/weights/cnn_t.pt \
+#       --half --recipe configs/train/finetune_t_n2_deep2.yaml
+# Shipped (session 18, 10 epochs of 253-312 s, 45 min, 130,796 samples): ema_val_t_err_m 0.0636
+# 0.0624 0.0613 0.0607 0.0620 0.0611 0.0611 0.0613 0.0606 0.0606. The export (float16) over the
+# six 1000-scan logs 1.37 % (long 1.05 / 1.68 / 0.87, fresh 0.93 / 1.74 / 1.84) against 1.47 %
+# for the model before and 1.54 % for the plain network on the same data; 300-scan logs 1.72 %.
 network:
   kind: t
   n_previous: 2
