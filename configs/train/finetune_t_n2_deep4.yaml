@@ -8,6 +8,10 @@
 #   cnnslam train configs/train/finetune_t_n2_deep4.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep4/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh   # ship if it beats deep2
+# Trained, not shipped (session 18, 10 epochs of 286-358 s, 52 min): ema_val_t_err_m 0.0634
+# 0.0611 0.0605 0.0599 0.0600 0.0593 0.0594 0.0594 0.0594 0.0594, lower than deep2's 0.0606, but
+# the export over the six 1000-scan logs 1.40 % (long 1.12 / 1.63 / 0.75, fresh 1.02 / 1.75 /
+# 2.04; float32 1.39 %) against deep2's 1.37 %: no better where it counts. 300-scan logs 1.52 %.
 network:
   kind: t
   n_previous: 2
