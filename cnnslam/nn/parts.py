@@ -76,9 +76,10 @@ class NetConfig:
 
 
 class ResidualConv(nn.Module):
-    """x -> relu(x + conv(x)), no pooling. Starts as the identity on the non-negative features it
-    follows (the last BatchNorm's scale, or without one the kernel, at zero), so a trained network
-    deepened with it (OdometryNet.deepened) gives its old outputs until trained on."""
+    """x -> relu(x + bn(conv(x))), no pooling (bn: BatchNorm, or nothing without it). Starts as
+    the identity on the non-negative features it follows (the BatchNorm scale, or without one the
+    kernel, at zero), so a network deepened with it (OdometryNet.deepened) keeps its outputs
+    until trained on."""
 
     def __init__(self, c: int, batch_norm: bool = False) -> None:
         super().__init__()
