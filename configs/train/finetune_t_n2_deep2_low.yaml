@@ -5,6 +5,10 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_low.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-low/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh   # ship if it beats deep2
+# Trained, not shipped (session 18, 5 epochs of 246-280 s, 21 min): ema_val_t_err_m 0.0617
+# 0.0613 0.0601 0.0601 0.0598. The export over the six 1000-scan logs 1.34 % (long 0.99 / 1.65 /
+# 1.10, fresh 0.78 / 1.49 / 2.03) against deep2's 1.37 %, better on three logs and worse on two;
+# 300-scan logs 1.78 % against 1.72 %. Closer than the float16 rounding moves these figures.
 network:
   kind: t
   n_previous: 2
