@@ -42,18 +42,17 @@ def main() -> None:
         raise SystemExit(
             f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs: for regression networks"
         )
-    if args.n_previous:
-        try:
-            net = net.with_previous(args.n_previous)
-        except ValueError as e:
-            raise SystemExit(f"{args.checkpoint}: {e}") from None
-        print(f"grown to N = {args.n_previous}: the new pairs' weights are zero")
-    if args.extra_convs:
-        try:
-            net = net.deepened(args.extra_convs)
-        except ValueError as e:
-            raise SystemExit(f"{args.checkpoint}: {e}") from None
-        print(f"deepened to {args.extra_convs} residual convolutions, each the identity")
+    # Function-preserving growths of a regression network, in this order.
+    for value, grow, done in (
+        (args.n_previous, "with_previous", "grown to N = {}: the new pairs' weights are zero"),
+        (args.extra_convs, "deepened", "deepened to {} residual convolutions, each the identity"),
+    ):
+        if value:
+            try:
+                net = getattr(net, grow)(value)
+            except ValueError as e:
+                raise SystemExit(f"{args.checkpoint}: {e}") from None
+            print(done.format(value))
     c = net.config
     # One random input for both checks: N+1 frames, or a classifier's M_{n-1} and 4 candidates.
     if isinstance(net, OdometryNet):
