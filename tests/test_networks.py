@@ -7,7 +7,7 @@ import torch
 import torch.nn.functional as F
 
 from cnnslam.nn.models import RotationModel, TranslationModel
-from cnnslam.nn.parts import CnnPart, NetConfig, gaussian_nll
+from cnnslam.nn.parts import CnnPart, NetConfig, ResidualConv, gaussian_nll
 from cnnslam.nn.regression import OdometryNet
 
 torch.set_num_threads(1)
@@ -212,3 +212,37 @@ def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(ba
         deep.deepened(1)
     with pytest.raises(ValueError, match="extra_convs"):
         OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12, extra_convs=-1))
+
+
+@pytest.mark.parametrize("batch_norm", [False, True])
+def test_mid_convs_go_before_the_last_convolution_and_keep_a_deep_networks_outputs(batch_norm):
+    torch.manual_seed(6)
+    cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
+    net = OdometryNet(cfg).deepened(extra_convs=1)
+    with torch.no_grad():  # a trained extra block: the remapped keys must carry it
+        block = net.cnn.rest[-1]
+        (block.norm.weight if batch_norm else block.conv.weight).normal_(0.0, 0.3)
+    net.eval()
+    deep = net.deepened(mid_convs=2).eval()
+    assert (deep.config.extra_convs, deep.config.mid_convs) == (1, 2)
+    # At width 8 (the middle one), after the second pooling and before the last convolution.
+    mids = [m for m in deep.cnn.rest if isinstance(m, ResidualConv)]
+    assert [m.conv.in_channels for m in mids] == [8, 8, 8]
+    assert isinstance(deep.cnn.rest[deep.cnn.mid_start - 1], torch.nn.MaxPool2d)
+    assert isinstance(deep.cnn.rest[deep.cnn.mid_start + 2], torch.nn.Conv2d)
+    x = torch.rand(2, 3, 3, 16, 360) * 3
+    torch.testing.assert_close(deep(x)[0], net(x)[0])
+    with torch.no_grad():
+        block = deep.cnn.rest[deep.cnn.mid_start]
+        (block.norm.weight if batch_norm else block.conv.weight).fill_(0.5)
+    assert not torch.allclose(deep(x)[0], net(x)[0])
+    model = TranslationModel(deep, {"n_rings": 16, "resolution_deg": 1.0})
+    frames = x[0].numpy()
+    outs = [model.push(f) for f in frames]
+    np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
+    with pytest.raises(ValueError, match="gain, not lose"):
+        deep.deepened(mid_convs=1)
+    with pytest.raises(ValueError, match="gain, not lose"):
+        deep.deepened()
+    with pytest.raises(ValueError, match="mid_convs need two"):
+        OdometryNet(NetConfig(n_rings=16, channels=[8], hidden=12, mid_convs=1))

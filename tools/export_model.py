@@ -11,7 +11,8 @@ fine-tune the factored file (init_from, network.fc_rank: R) when it matters.
 --n-previous N grows a regression network to N previous frames; the new pairs' weights start at
 zero, so the file gives the old outputs until fine-tuned (init_from, network.n_previous: N).
 --extra-convs K deepens a regression network's CNN part to K residual convolutions after its last
-pooling; the new ones start as the identity (init_from, network.extra_convs: K).
+pooling; the new ones start as the identity (init_from, network.extra_convs: K). --mid-convs K
+does the same before its last convolution (network.mid_convs: K).
 """
 
 from __future__ import annotations
@@ -34,22 +35,26 @@ def main() -> None:
     ap.add_argument("--fc-rank", type=int, default=0, help="factor the first FC layer to rank R")
     ap.add_argument("--n-previous", type=int, default=0, help="grow to N previous frames")
     ap.add_argument("--extra-convs", type=int, default=0, help="deepen to K residual convs")
+    ap.add_argument("--mid-convs", type=int, default=0, help="K residual convs before the last")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
-    if (args.fc_rank or args.n_previous or args.extra_convs) and not isinstance(net, OdometryNet):
+    growths = args.fc_rank or args.n_previous or args.extra_convs or args.mid_convs
+    if growths and not isinstance(net, OdometryNet):
         raise SystemExit(
-            f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs: for regression networks"
+            f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs: for"
+            " regression networks"
         )
     # Function-preserving growths of a regression network, in this order.
     for value, grow, done in (
-        (args.n_previous, "with_previous", "grown to N = {}: the new pairs' weights are zero"),
-        (args.extra_convs, "deepened", "deepened to {} residual convolutions, each the identity"),
+        (args.n_previous, lambda n, v: n.with_previous(v), "grown to N = {}: new pairs' weights 0"),
+        (args.extra_convs, lambda n, v: n.deepened(extra_convs=v), "{} extra convs, the identity"),
+        (args.mid_convs, lambda n, v: n.deepened(mid_convs=v), "{} mid convs, the identity"),
     ):
         if value:
             try:
-                net = getattr(net, grow)(value)
+                net = grow(net, value)
             except ValueError as e:
                 raise SystemExit(f"{args.checkpoint}: {e}") from None
             print(done.format(value))

@@ -34,6 +34,9 @@ class NetConfig:
     # Residual 3x3 convolutions after the last pooling, at the last width: more depth where the
     # features are coarse, the paper's 45 x 8 x 64 output unchanged (ResidualConv).
     extra_convs: int = 0
+    # The same before the last convolution, after the pooling before it (16 x 90 at the middle
+    # width for a 64 x 360 input): depth where the features still hold a column per 4 degrees.
+    mid_convs: int = 0
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -64,8 +67,11 @@ class NetConfig:
             raise ValueError(f"network kind must be t, R or Rt, found {self.kind!r}")
         if self.n_previous < 1:
             raise ValueError(f"n_previous must be >= 1, found {self.n_previous}")
-        if self.extra_convs < 0:
-            raise ValueError(f"extra_convs must be >= 0, found {self.extra_convs}")
+        for name in ("extra_convs", "mid_convs"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, found {getattr(self, name)}")
+        if self.mid_convs and len(self.channels) < 2:
+            raise ValueError(f"mid_convs need two or more convolutions, found {self.channels}")
         if not 0 <= self.fc_rank <= self.hidden:
             raise ValueError(
                 f"fc_rank must be 0 (full) or 1..hidden={self.hidden}, found {self.fc_rank}"
@@ -95,7 +101,13 @@ class ResidualConv(nn.Module):
 class CnnPart(nn.Module):
     """Pair features of the paper's shared CNN part, with the first layer split per frame."""
 
-    def __init__(self, channels: list[int], batch_norm: bool = False, extra_convs: int = 0) -> None:
+    def __init__(
+        self,
+        channels: list[int],
+        batch_norm: bool = False,
+        extra_convs: int = 0,
+        mid_convs: int = 0,
+    ) -> None:
         super().__init__()
         c1 = channels[0]
         self.c1 = c1
@@ -108,7 +120,11 @@ class CnnPart(nn.Module):
             return [nn.BatchNorm2d(c)] if batch_norm else []
 
         layers: list[nn.Module] = [*norm(c1), nn.ReLU(), nn.MaxPool2d(2)]
-        for cin, cout in zip(channels[:-1], channels[1:], strict=True):
+        self.mid_start = len(layers)
+        for i, (cin, cout) in enumerate(zip(channels[:-1], channels[1:], strict=True)):
+            if i == len(channels) - 2:
+                self.mid_start = len(layers)  # index in `rest` of the first mid block
+                layers += [ResidualConv(cin, batch_norm) for _ in range(mid_convs)]
             layers += [nn.Conv2d(cin, cout, 3, padding=1), *norm(cout), nn.ReLU(), nn.MaxPool2d(2)]
         layers += [ResidualConv(channels[-1], batch_norm) for _ in range(extra_convs)]
         self.rest = nn.Sequential(*layers)

@@ -26,7 +26,7 @@ class OdometryNet(nn.Module):
         super().__init__()
         config.validate()
         self.config = config
-        self.cnn = CnnPart(config.channels, config.batch_norm, config.extra_convs)
+        self.cnn = CnnPart(config.channels, config.batch_norm, config.extra_convs, config.mid_convs)
         c, h, w = config.feature_shape()
         n_in, r = config.n_previous * c * h * w, config.fc_rank
         fc = (
@@ -103,16 +103,28 @@ class OdometryNet(nn.Module):
         out.load_state_dict(state)
         return out
 
-    def deepened(self, extra_convs: int) -> OdometryNet:
-        """A copy with extra_convs residual convolutions at the end of the CNN part (more than
-        it has: the new ones appended, each the identity until trained), otherwise the same
-        weights, so it gives this network's outputs."""
-        n_old = self.config.extra_convs
-        if extra_convs <= n_old:
-            raise ValueError(f"the network has {n_old} extra convolutions; it can gain, not lose")
-        out = OdometryNet(NetConfig(**{**self.config.to_dict(), "extra_convs": int(extra_convs)}))
+    def deepened(self, extra_convs: int | None = None, mid_convs: int | None = None) -> OdometryNet:
+        """A copy with more residual convolutions in the CNN part, extra_convs after its last
+        pooling and/or mid_convs before its last convolution (the new ones after those it has,
+        each the identity until trained), otherwise the same weights, so it gives this
+        network's outputs."""
+        c = self.config
+        extra = c.extra_convs if extra_convs is None else int(extra_convs)
+        mid = c.mid_convs if mid_convs is None else int(mid_convs)
+        if extra < c.extra_convs or mid < c.mid_convs or extra + mid == c.extra_convs + c.mid_convs:
+            raise ValueError(
+                f"the network has {c.extra_convs} extra and {c.mid_convs} mid convolutions; "
+                f"it can gain, not lose (asked for {extra} and {mid})"
+            )
+        out = OdometryNet(NetConfig(**{**c.to_dict(), "extra_convs": extra, "mid_convs": mid}))
+        # Modules of `rest` after this network's mid blocks move down by the new ones.
+        after, shift = self.cnn.mid_start + c.mid_convs, mid - c.mid_convs
         own = out.state_dict()
-        own.update(self.state_dict())  # the new blocks' keys are not in this network's
+        for key, value in self.state_dict().items():
+            parts = key.split(".")
+            if parts[:2] == ["cnn", "rest"] and int(parts[2]) >= after:
+                parts[2] = str(int(parts[2]) + shift)
+            own[".".join(parts)] = value
         out.load_state_dict(own)
         return out
 

@@ -64,6 +64,7 @@ class NetworkSection(_Section):
     n_previous: int = 1  # N (Sec. III-B)
     channels: list[int] = [16, 32, 64]
     extra_convs: int = 0  # regression: residual convolutions after the CNN part's last pooling
+    mid_convs: int = 0  # regression: residual convolutions before its last convolution
     hidden: int = 128
     fc_rank: int = 0  # > 0: the first FC layer as a rank-fc_rank product (a smaller model)
     dropout: float = 0.2
@@ -289,6 +290,7 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "kind": n.kind,
         "n_previous": n.n_previous,
         "extra_convs": n.extra_convs,
+        "mid_convs": n.mid_convs,
         "hidden": n.hidden,
         "fc_rank": n.fc_rank,
         "dropout": n.dropout,
