@@ -182,6 +182,20 @@ def test_a_network_grown_to_more_pairs_gives_its_outputs_until_trained(rank):
         net.with_previous(1)
 
 
+def _set_residual(block: ResidualConv, batch_norm: bool, fill) -> None:
+    """Gives a ResidualConv a nonzero residual: fill(tensor) on its BatchNorm scale or kernel."""
+    with torch.no_grad():
+        fill(block.norm.weight if batch_norm else block.conv.weight)
+
+
+def _assert_streams_alike(net: OdometryNet, x: torch.Tensor) -> None:
+    """Streaming (the split first layer, frame by frame) gives the batch result."""
+    model = TranslationModel(net, {"n_rings": 16, "resolution_deg": 1.0})
+    frames = x[0].numpy()
+    outs = [model.push(f) for f in frames]
+    np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
+
+
 @pytest.mark.parametrize("batch_norm", [False, True])
 def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(batch_norm, tmp_path):
     from cnnslam.nn.checkpoint import load_network, save_checkpoint
@@ -195,15 +209,10 @@ def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(ba
     for a, b in zip(deep(x), net(x), strict=True):
         torch.testing.assert_close(a, b)
     # The new blocks are in use: a nonzero residual changes the outputs.
-    with torch.no_grad():
-        block = deep.cnn.rest[-1]
-        (block.norm.weight if batch_norm else block.conv.weight).fill_(0.5)
+    _set_residual(deep.cnn.rest[-1], batch_norm, lambda w: w.fill_(0.5))
     assert not torch.allclose(deep(x)[0], net(x)[0])
-    # Streaming (the split first layer) gives the batch result, and the file round-trips.
-    model = TranslationModel(deep, {"n_rings": 16, "resolution_deg": 1.0})
-    frames = x[0].numpy()
-    outs = [model.push(f) for f in frames]
-    np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
+    # Streaming gives the batch result, and the file round-trips.
+    _assert_streams_alike(deep, x)
     save_checkpoint(tmp_path / "deep.pt", deep, {"n_rings": 16})
     back, _ = load_network(tmp_path / "deep.pt")
     assert back.config.extra_convs == 2
@@ -219,9 +228,8 @@ def test_mid_convs_go_before_the_last_convolution_and_keep_a_deep_networks_outpu
     torch.manual_seed(6)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
     net = OdometryNet(cfg).deepened(extra_convs=1)
-    with torch.no_grad():  # a trained extra block: the remapped keys must carry it
-        block = net.cnn.rest[-1]
-        (block.norm.weight if batch_norm else block.conv.weight).normal_(0.0, 0.3)
+    # A trained extra block: the remapped keys must carry it.
+    _set_residual(net.cnn.rest[-1], batch_norm, lambda w: w.normal_(0.0, 0.3))
     net.eval()
     deep = net.deepened(mid_convs=2).eval()
     assert (deep.config.extra_convs, deep.config.mid_convs) == (1, 2)
@@ -232,14 +240,9 @@ def test_mid_convs_go_before_the_last_convolution_and_keep_a_deep_networks_outpu
     assert isinstance(deep.cnn.rest[deep.cnn.mid_start + 2], torch.nn.Conv2d)
     x = torch.rand(2, 3, 3, 16, 360) * 3
     torch.testing.assert_close(deep(x)[0], net(x)[0])
-    with torch.no_grad():
-        block = deep.cnn.rest[deep.cnn.mid_start]
-        (block.norm.weight if batch_norm else block.conv.weight).fill_(0.5)
+    _set_residual(deep.cnn.rest[deep.cnn.mid_start], batch_norm, lambda w: w.fill_(0.5))
     assert not torch.allclose(deep(x)[0], net(x)[0])
-    model = TranslationModel(deep, {"n_rings": 16, "resolution_deg": 1.0})
-    frames = x[0].numpy()
-    outs = [model.push(f) for f in frames]
-    np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
+    _assert_streams_alike(deep, x)
     with pytest.raises(ValueError, match="gain, not lose"):
         deep.deepened(mid_convs=1)
     with pytest.raises(ValueError, match="gain, not lose"):
