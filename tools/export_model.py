@@ -12,7 +12,10 @@ fine-tune the factored file (init_from, network.fc_rank: R) when it matters.
 zero, so the file gives the old outputs until fine-tuned (init_from, network.n_previous: N).
 --extra-convs K deepens a regression network's CNN part to K residual convolutions after its last
 pooling; the new ones start as the identity (init_from, network.extra_convs: K). --mid-convs K
-does the same before its last convolution (network.mid_convs: K).
+does the same before its last convolution (network.mid_convs: K). --linear-depth CAP adds the
+depth itself, capped at CAP m, as a fourth input of the first layer, its weights zero
+(network.linear_depth_m: CAP); with --depth-xy as x and y along each cell's bearing
+(network.linear_depth_xy: true).
 """
 
 from __future__ import annotations
@@ -36,21 +39,28 @@ def main() -> None:
     ap.add_argument("--n-previous", type=int, default=0, help="grow to N previous frames")
     ap.add_argument("--extra-convs", type=int, default=0, help="deepen to K residual convs")
     ap.add_argument("--mid-convs", type=int, default=0, help="K residual convs before the last")
+    ap.add_argument("--linear-depth", type=float, default=0.0, help="read the depth, cap CAP m")
+    ap.add_argument("--depth-xy", action="store_true", help="that depth as x and y")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
     growths = args.fc_rank or args.n_previous or args.extra_convs or args.mid_convs
-    if growths and not isinstance(net, OdometryNet):
+    if (growths or args.linear_depth) and not isinstance(net, OdometryNet):
         raise SystemExit(
-            f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs: for"
-            " regression networks"
+            f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs,"
+            " --linear-depth: for regression networks"
         )
     # Function-preserving growths of a regression network, in this order.
     for value, grow, done in (
         (args.n_previous, lambda n, v: n.with_previous(v), "grown to N = {}: new pairs' weights 0"),
         (args.extra_convs, lambda n, v: n.deepened(extra_convs=v), "{} extra convs, the identity"),
         (args.mid_convs, lambda n, v: n.deepened(mid_convs=v), "{} mid convs, the identity"),
+        (
+            args.linear_depth,
+            lambda n, v: n.with_linear_depth(v, args.depth_xy),
+            "depth read to {} m, weights 0",
+        ),
     ):
         if value:
             try:

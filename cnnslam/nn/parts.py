@@ -20,6 +20,7 @@ import torch
 from torch import nn
 
 N_IN = 3  # channels of one encoded frame
+LINEAR_DEPTH_UNIT_M = 10.0  # the derived depth channel in tens of metres (order 1)
 
 
 @dataclass
@@ -37,6 +38,11 @@ class NetConfig:
     # The same before the last convolution, after the pooling before it (16 x 90 at the middle
     # width for a 64 x 360 input): depth where the features still hold a column per 4 degrees.
     mid_convs: int = 0
+    # > 0: a fourth input channel derived inside the network from the log depth, the depth
+    # itself, min(d - 1 m, cap) / 10 m, with this cap in metres (CnnPart.inputs).
+    linear_depth_m: float = 0.0
+    # With linear_depth_m: that depth as two channels instead, along the cell's bearing (x, y).
+    linear_depth_xy: bool = False
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -67,9 +73,11 @@ class NetConfig:
             raise ValueError(f"network kind must be t, R or Rt, found {self.kind!r}")
         if self.n_previous < 1:
             raise ValueError(f"n_previous must be >= 1, found {self.n_previous}")
-        for name in ("extra_convs", "mid_convs"):
+        for name in ("extra_convs", "mid_convs", "linear_depth_m"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, found {getattr(self, name)}")
+        if self.linear_depth_xy and self.linear_depth_m <= 0:
+            raise ValueError("linear_depth_xy needs linear_depth_m > 0 (the depth cap)")
         if self.mid_convs and len(self.channels) < 2:
             raise ValueError(f"mid_convs need two or more convolutions, found {self.channels}")
         if not 0 <= self.fc_rank <= self.hidden:
@@ -107,12 +115,17 @@ class CnnPart(nn.Module):
         batch_norm: bool = False,
         extra_convs: int = 0,
         mid_convs: int = 0,
+        linear_depth_m: float = 0.0,
+        linear_depth_xy: bool = False,
     ) -> None:
         super().__init__()
         c1 = channels[0]
         self.c1 = c1
+        self.linear_depth_m = float(linear_depth_m)
+        self.linear_depth_xy = bool(linear_depth_xy) and self.linear_depth_m > 0
+        n_in = N_IN + (0 if self.linear_depth_m <= 0 else 2 if self.linear_depth_xy else 1)
         # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
-        self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
+        self.first = nn.Conv2d(n_in, 2 * c1, 3, padding=1, bias=False)
         self.first_bias = nn.Parameter(torch.zeros(c1))
 
         def norm(c: int) -> list[nn.Module]:
@@ -129,9 +142,29 @@ class CnnPart(nn.Module):
         layers += [ResidualConv(channels[-1], batch_norm) for _ in range(extra_convs)]
         self.rest = nn.Sequential(*layers)
 
+    def inputs(self, x: torch.Tensor) -> torch.Tensor:
+        """[B, 3, H, W] frames -> the first layer's input: the frames, and with linear_depth_m
+        the depth itself as a fourth channel. The paper's log depth (Sec. III-A) makes a
+        forward step read as a depth change divided by the depth, so a translation is only a
+        nonlinear function of a pair, one that depends on how far the scene is; the depth
+        change itself is linear in the pair. Rows without points (log depth 0) and depths at
+        the 1 m floor give 0; the cap keeps far edges from dominating. With linear_depth_xy the
+        depth goes along the bearing of the cell's centre, (d cos a, d sin a): a forward step
+        then changes x by the same amount ahead of the sensor and behind it."""
+        if self.linear_depth_m <= 0:
+            return x
+        d = (torch.exp(x[:, 1:2]) - 1.0).clamp(0.0, self.linear_depth_m) / LINEAR_DEPTH_UNIT_M
+        if self.linear_depth_xy:
+            # Column c covers azimuths [c R - 180, (c + 1) R - 180) deg (encoding.py).
+            cols = x.shape[-1]
+            a = (torch.arange(cols, dtype=x.dtype, device=x.device) + 0.5) * (2 * torch.pi / cols)
+            a = a - torch.pi
+            d = torch.cat([d * torch.cos(a), d * torch.sin(a)], dim=1)
+        return torch.cat([x, d], dim=1)
+
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:
         """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
-        return self.first(x)
+        return self.first(self.inputs(x))
 
     def pair_input(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
         """Raw frames M_n, M_{n-k} ([B, 3, H, W] each) -> pair features, the first layer as
@@ -139,7 +172,7 @@ class CnnPart(nn.Module):
         train: slicing the shared responses costs more in the backward pass than it saves."""
         w = self.first.weight
         w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3] = [W_a | W_b]
-        x = torch.cat([cur, old], dim=1)
+        x = torch.cat([self.inputs(cur), self.inputs(old)], dim=1)
         pre = nn.functional.conv2d(x, w_pair, self.first_bias, padding=1)
         return self.rest(pre.contiguous(memory_format=torch.channels_last))
 

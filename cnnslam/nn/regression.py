@@ -26,7 +26,14 @@ class OdometryNet(nn.Module):
         super().__init__()
         config.validate()
         self.config = config
-        self.cnn = CnnPart(config.channels, config.batch_norm, config.extra_convs, config.mid_convs)
+        self.cnn = CnnPart(
+            config.channels,
+            config.batch_norm,
+            config.extra_convs,
+            config.mid_convs,
+            config.linear_depth_m,
+            config.linear_depth_xy,
+        )
         c, h, w = config.feature_shape()
         n_in, r = config.n_previous * c * h * w, config.fc_rank
         fc = (
@@ -126,6 +133,23 @@ class OdometryNet(nn.Module):
                 parts[2] = str(int(parts[2]) + shift)
             own[".".join(parts)] = value
         out.load_state_dict(own)
+        return out
+
+    def with_linear_depth(self, cap_m: float, xy: bool = False) -> OdometryNet:
+        """A copy whose first layer also reads the depth itself (NetConfig.linear_depth_m; xy:
+        as x and y along the cell's bearing), its kernel for the new channels zero, so it
+        gives this network's outputs until trained on."""
+        if (cap := self.config.linear_depth_m) > 0:
+            raise ValueError(f"the network reads the depth already (cap {cap} m)")
+        if cap_m <= 0:
+            raise ValueError(f"the depth cap must be > 0 m, found {cap_m}")
+        grown = {"linear_depth_m": float(cap_m), "linear_depth_xy": bool(xy)}
+        out = OdometryNet(NetConfig(**{**self.config.to_dict(), **grown}))
+        state = self.state_dict()
+        w = state["cnn.first.weight"]  # [2*c1, 3, 3, 3]
+        new = out.cnn.first.in_channels - w.shape[1]
+        state["cnn.first.weight"] = torch.cat([w, w.new_zeros(w.shape[0], new, *w.shape[2:])], 1)
+        out.load_state_dict(state)
         return out
 
     def output_scale(self) -> torch.Tensor:

@@ -65,6 +65,8 @@ class NetworkSection(_Section):
     channels: list[int] = [16, 32, 64]
     extra_convs: int = 0  # regression: residual convolutions after the CNN part's last pooling
     mid_convs: int = 0  # regression: residual convolutions before its last convolution
+    linear_depth_m: float = 0.0  # regression: > 0 also reads the depth itself, capped (m)
+    linear_depth_xy: bool = False  # that depth as x and y along each cell's bearing
     hidden: int = 128
     fc_rank: int = 0  # > 0: the first FC layer as a rank-fc_rank product (a smaller model)
     dropout: float = 0.2
@@ -291,6 +293,8 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "n_previous": n.n_previous,
         "extra_convs": n.extra_convs,
         "mid_convs": n.mid_convs,
+        "linear_depth_m": n.linear_depth_m,
+        "linear_depth_xy": n.linear_depth_xy,
         "hidden": n.hidden,
         "fc_rank": n.fc_rank,
         "dropout": n.dropout,
