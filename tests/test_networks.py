@@ -260,8 +260,8 @@ def test_the_linear_depth_channel_is_the_capped_depth_from_the_log_depth():
     x[0, 0] = 0.7  # height and intensity pass through
     got = part.inputs(x)
     torch.testing.assert_close(got[:, :3], x)
-    # (d - 1 m) / 10 m, capped at 50 m: 0, 0.1, 2.0, 5.0; the empty row 0.
-    want = torch.tensor([[0.0, 0.1, 2.0, 5.0], [0.0, 0.0, 0.0, 0.0]])
+    # d - 1 m, capped at 50 m: 0, 1, 20, 50; the empty row 0.
+    want = torch.tensor([[0.0, 1.0, 20.0, 50.0], [0.0, 0.0, 0.0, 0.0]])
     torch.testing.assert_close(got[0, 3], want)
     # Without it, the frames go to the first layer as they are.
     plain = CnnPart([4, 8, 8])
@@ -278,8 +278,8 @@ def test_the_linear_depth_along_the_bearing_is_x_and_y_of_the_cell_centre():
     # Four columns of 90 deg: centres at -135, -45, 45 and 135 deg; every cell 11 m away.
     x = torch.zeros(1, 3, 1, 4)
     x[0, 1] = float(np.log(11.0))
-    got = part.inputs(x)[0, 3:, 0]  # [2, 4]: x then y, in tens of metres
-    r = 1.0 / np.sqrt(2.0)
+    got = part.inputs(x)[0, 3:, 0]  # [2, 4]: x then y (m)
+    r = 10.0 / np.sqrt(2.0)
     want = torch.tensor([[-r, r, r, -r], [-r, -r, r, r]], dtype=torch.float32)
     torch.testing.assert_close(got, want)
     # The mirror image (columns reversed, encoding.mirror_columns) reads y -> -y.

@@ -20,7 +20,10 @@ import torch
 from torch import nn
 
 N_IN = 3  # channels of one encoded frame
-LINEAR_DEPTH_UNIT_M = 10.0  # the derived depth channel in tens of metres (order 1)
+# The derived depth channel in metres: Adam moves a new (zero) kernel by about its learning rate
+# a step whatever the input's scale, so in tens of metres it learned ten times slower in what the
+# network outputs (session 20: after 400 steps its kernel was 1/150 of the log depth's).
+LINEAR_DEPTH_UNIT_M = 1.0
 
 
 @dataclass
@@ -39,7 +42,7 @@ class NetConfig:
     # width for a 64 x 360 input): depth where the features still hold a column per 4 degrees.
     mid_convs: int = 0
     # > 0: a fourth input channel derived inside the network from the log depth, the depth
-    # itself, min(d - 1 m, cap) / 10 m, with this cap in metres (CnnPart.inputs).
+    # itself, min(d - 1 m, cap) in metres, with this cap (CnnPart.inputs).
     linear_depth_m: float = 0.0
     # With linear_depth_m: that depth as two channels instead, along the cell's bearing (x, y).
     linear_depth_xy: bool = False
