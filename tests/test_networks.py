@@ -253,19 +253,14 @@ def test_mid_convs_go_before_the_last_convolution_and_keep_a_deep_networks_outpu
 
 def test_the_linear_depth_channel_is_the_capped_depth_from_the_log_depth():
     part = CnnPart([4, 8, 8], linear_depth_m=50.0)
-    assert part.first.in_channels == 4
+    assert part.first.in_channels == 3 and part.depth_kernel.shape == (4, 1, 3, 3)
     x = torch.zeros(1, 3, 2, 4)
     # Depths 1 m (the encoder's floor), 2 m, 21 m and 80 m in row 0; row 1 holds no points.
     x[0, 1, 0] = torch.log(torch.tensor([1.0, 2.0, 21.0, 80.0]))
-    x[0, 0] = 0.7  # height and intensity pass through
-    got = part.inputs(x)
-    torch.testing.assert_close(got[:, :3], x)
     # d - 1 m, capped at 50 m: 0, 1, 20, 50; the empty row 0.
     want = torch.tensor([[0.0, 1.0, 20.0, 50.0], [0.0, 0.0, 0.0, 0.0]])
-    torch.testing.assert_close(got[0, 3], want)
-    # Without it, the frames go to the first layer as they are.
-    plain = CnnPart([4, 8, 8])
-    assert plain.first.in_channels == 3 and plain.inputs(x) is x
+    torch.testing.assert_close(part.depth_inputs(x)[0, 0], want)
+    assert not hasattr(CnnPart([4, 8, 8]), "depth_kernel")
     with pytest.raises(ValueError, match="linear_depth_m"):
         OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12, linear_depth_m=-1.0))
     with pytest.raises(ValueError, match="linear_depth_xy needs"):
@@ -274,17 +269,36 @@ def test_the_linear_depth_channel_is_the_capped_depth_from_the_log_depth():
 
 def test_the_linear_depth_along_the_bearing_is_x_and_y_of_the_cell_centre():
     part = CnnPart([4, 8, 8], linear_depth_m=50.0, linear_depth_xy=True)
-    assert part.first.in_channels == 5
+    assert part.depth_kernel.shape == (4, 2, 3, 3)
     # Four columns of 90 deg: centres at -135, -45, 45 and 135 deg; every cell 11 m away.
     x = torch.zeros(1, 3, 1, 4)
     x[0, 1] = float(np.log(11.0))
-    got = part.inputs(x)[0, 3:, 0]  # [2, 4]: x then y (m)
+    got = part.depth_inputs(x)[0, :, 0]  # [2, 4]: x then y (m)
     r = 10.0 / np.sqrt(2.0)
     want = torch.tensor([[-r, r, r, -r], [-r, -r, r, r]], dtype=torch.float32)
     torch.testing.assert_close(got, want)
     # The mirror image (columns reversed, encoding.mirror_columns) reads y -> -y.
-    mirrored = part.inputs(x.flip(-1))[0, 3:, 0]
+    mirrored = part.depth_inputs(x.flip(-1))[0, :, 0]
     torch.testing.assert_close(mirrored, want.flip(-1) * torch.tensor([[1.0], [-1.0]]))
+
+
+def test_the_depth_kernel_reads_the_pairs_depth_difference_only():
+    torch.manual_seed(8)
+    part = CnnPart([4, 8, 8], linear_depth_m=50.0, linear_depth_xy=True)
+    with torch.no_grad():
+        part.first.weight.zero_()
+        part.depth_kernel.normal_()
+    cur, old = torch.rand(2, 3, 16, 360) * 3, torch.rand(2, 3, 16, 360) * 3
+
+    # The same frame twice: no difference, no response (the bias is zero).
+    def k(a, b):  # the pair's first-layer response from the frames' halves
+        return part.frame_features(a)[:, :4] + part.frame_features(b)[:, 4:]
+
+    torch.testing.assert_close(k(cur, cur), torch.zeros_like(k(cur, cur)))
+    # Otherwise the kernel on the difference of the derived channels.
+    diff = part.depth_inputs(cur) - part.depth_inputs(old)
+    want = F.conv2d(diff, part.depth_kernel, padding=1)
+    torch.testing.assert_close(k(cur, old), want, rtol=1e-4, atol=1e-4)
 
 
 @pytest.mark.parametrize("batch_norm", [False, True])
@@ -294,26 +308,23 @@ def test_a_network_given_the_linear_depth_keeps_its_outputs_until_trained(batch_
     torch.manual_seed(7)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
     net = OdometryNet(cfg).deepened(extra_convs=1).eval()
-    grown = net.with_linear_depth(30.0).eval()
-    assert grown.config.linear_depth_m == 30.0 and grown.config.extra_convs == 1
     x = torch.rand(2, 3, 3, 16, 360) * 3
-    for a, b in zip(grown(x), net(x), strict=True):
-        torch.testing.assert_close(a, b)
-    # The new channel is read once its kernel is not zero, in both halves of the pair.
-    with torch.no_grad():
-        grown.cnn.first.weight[:, 3].fill_(0.2)
-    assert not torch.allclose(grown(x)[0], net(x)[0])
-    _assert_streams_alike(grown, x)
-    save_checkpoint(tmp_path / "depth.pt", grown, {"n_rings": 16})
-    back, _ = load_network(tmp_path / "depth.pt")
-    assert back.config.linear_depth_m == 30.0
-    torch.testing.assert_close(back.eval()(x)[0], grown(x)[0])
-    xy = net.with_linear_depth(30.0, xy=True).eval()
-    assert xy.cnn.first.in_channels == 5
-    torch.testing.assert_close(xy(x)[0], net(x)[0])
-    with torch.no_grad():
-        xy.cnn.first.weight[:, 4].fill_(0.2)
-    _assert_streams_alike(xy, x)
+    for xy in (False, True):
+        grown = net.with_linear_depth(30.0, xy=xy).eval()
+        assert grown.config.linear_depth_m == 30.0 and grown.config.linear_depth_xy == xy
+        assert grown.config.extra_convs == 1
+        for a, b in zip(grown(x), net(x), strict=True):
+            torch.testing.assert_close(a, b)
+        # The new channels are read once their kernel is not zero; streaming (the per-frame
+        # split) gives the batch result, and the file round-trips.
+        with torch.no_grad():
+            grown.cnn.depth_kernel.fill_(0.02)
+        assert not torch.allclose(grown(x)[0], net(x)[0])
+        _assert_streams_alike(grown, x)
+        save_checkpoint(tmp_path / "depth.pt", grown, {"n_rings": 16})
+        back, _ = load_network(tmp_path / "depth.pt")
+        assert (back.config.linear_depth_m, back.config.linear_depth_xy) == (30.0, xy)
+        torch.testing.assert_close(back.eval()(x)[0], grown(x)[0])
     with pytest.raises(ValueError, match="reads the depth already"):
         grown.with_linear_depth(50.0)
     with pytest.raises(ValueError, match="must be > 0"):

@@ -692,3 +692,21 @@ def test_frozen_cnn_part_keeps_its_weights_and_statistics_while_the_head_trains(
     bad["optim"]["freeze_cnn"] = True
     with pytest.raises(ConfigError, match="not classifiers"):
         train(bad)
+
+
+def test_the_depth_kernel_trains_at_its_own_rate_and_on_the_cosine(tmp_path):
+    net = {"linear_depth_m": 50.0, "linear_depth_xy": True}
+    optim = {"epochs": 2, "lr": 1e-3, "lr_schedule": "cosine", "lr_min": 1e-5,
+             "depth_kernel_lr_scale": 20.0}  # fmt: skip
+    s = train(_cfg(tmp_path, network=net, optim=optim))
+    ckpt = torch.load(s["last"], weights_only=True)
+    groups = ckpt["optimizer"]["param_groups"]
+    assert len(groups) == 2 and groups[1]["lr_scale"] == 20.0
+    assert groups[1]["lr"] == pytest.approx(20.0 * groups[0]["lr"])
+    assert 1e-5 <= groups[0]["lr"] < 0.6e-3  # the cosine, past half-way, for both
+    # The kernel started at zero and was trained; the network file holds it.
+    assert float(ckpt["state_dict"]["cnn.depth_kernel"].abs().sum()) > 0
+    model = TranslationModel.load(s["last"])
+    assert model.net.config.linear_depth_xy
+    with pytest.raises(ConfigError, match="depth_kernel_lr_scale"):
+        train(_cfg(tmp_path, network=net, optim={**optim, "depth_kernel_lr_scale": 0.0}))

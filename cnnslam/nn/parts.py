@@ -126,9 +126,14 @@ class CnnPart(nn.Module):
         self.c1 = c1
         self.linear_depth_m = float(linear_depth_m)
         self.linear_depth_xy = bool(linear_depth_xy) and self.linear_depth_m > 0
-        n_in = N_IN + (0 if self.linear_depth_m <= 0 else 2 if self.linear_depth_xy else 1)
         # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
-        self.first = nn.Conv2d(n_in, 2 * c1, 3, padding=1, bias=False)
+        self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
+        if self.linear_depth_m > 0:
+            # The derived depth channels' kernel K, applied as W_a = K to the current frame and
+            # W_b = -K to the older one: the pair's depth difference (a forward step, some
+            # metres) and not the depths themselves (up to the cap), whose sum would swamp it.
+            n_depth = 2 if self.linear_depth_xy else 1
+            self.depth_kernel = nn.Parameter(torch.zeros(c1, n_depth, 3, 3))
         self.first_bias = nn.Parameter(torch.zeros(c1))
 
         def norm(c: int) -> list[nn.Module]:
@@ -145,29 +150,30 @@ class CnnPart(nn.Module):
         layers += [ResidualConv(channels[-1], batch_norm) for _ in range(extra_convs)]
         self.rest = nn.Sequential(*layers)
 
-    def inputs(self, x: torch.Tensor) -> torch.Tensor:
-        """[B, 3, H, W] frames -> the first layer's input: the frames, and with linear_depth_m
-        the depth itself as a fourth channel. The paper's log depth (Sec. III-A) makes a
-        forward step read as a depth change divided by the depth, so a translation is only a
-        nonlinear function of a pair, one that depends on how far the scene is; the depth
-        change itself is linear in the pair. Rows without points (log depth 0) and depths at
-        the 1 m floor give 0; the cap keeps far edges from dominating. With linear_depth_xy the
-        depth goes along the bearing of the cell's centre, (d cos a, d sin a): a forward step
-        then changes x by the same amount ahead of the sensor and behind it."""
-        if self.linear_depth_m <= 0:
-            return x
+    def depth_inputs(self, x: torch.Tensor) -> torch.Tensor:
+        """[B, 3, H, W] frames -> [B, 1, H, W] the depth itself, or [B, 2, H, W] its x and y
+        (linear_depth_xy). The paper's log depth (Sec. III-A) makes a forward step read as a
+        depth change divided by the depth, so a translation is only a nonlinear function of a
+        pair, one that depends on how far the scene is; the depth change itself is linear in
+        the pair. Rows without points (log depth 0) and depths at the 1 m floor give 0; the cap
+        keeps far edges from dominating. Along the bearing of the cell's centre, (d cos a,
+        d sin a), a forward step changes x by the same amount ahead of the sensor and behind."""
         d = (torch.exp(x[:, 1:2]) - 1.0).clamp(0.0, self.linear_depth_m) / LINEAR_DEPTH_UNIT_M
-        if self.linear_depth_xy:
-            # Column c covers azimuths [c R - 180, (c + 1) R - 180) deg (encoding.py).
-            cols = x.shape[-1]
-            a = (torch.arange(cols, dtype=x.dtype, device=x.device) + 0.5) * (2 * torch.pi / cols)
-            a = a - torch.pi
-            d = torch.cat([d * torch.cos(a), d * torch.sin(a)], dim=1)
-        return torch.cat([x, d], dim=1)
+        if not self.linear_depth_xy:
+            return d
+        # Column c covers azimuths [c R - 180, (c + 1) R - 180) deg (encoding.py).
+        cols = x.shape[-1]
+        a = (torch.arange(cols, dtype=x.dtype, device=x.device) + 0.5) * (2 * torch.pi / cols)
+        a = a - torch.pi
+        return torch.cat([d * torch.cos(a), d * torch.sin(a)], dim=1)
 
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:
         """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
-        return self.first(self.inputs(x))
+        out = self.first(x)
+        if self.linear_depth_m <= 0:
+            return out
+        k = nn.functional.conv2d(self.depth_inputs(x), self.depth_kernel, padding=1)
+        return torch.cat([out[:, : self.c1] + k, out[:, self.c1 :] - k], dim=1)
 
     def pair_input(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
         """Raw frames M_n, M_{n-k} ([B, 3, H, W] each) -> pair features, the first layer as
@@ -175,8 +181,11 @@ class CnnPart(nn.Module):
         train: slicing the shared responses costs more in the backward pass than it saves."""
         w = self.first.weight
         w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3] = [W_a | W_b]
-        x = torch.cat([self.inputs(cur), self.inputs(old)], dim=1)
+        x = torch.cat([cur, old], dim=1)
         pre = nn.functional.conv2d(x, w_pair, self.first_bias, padding=1)
+        if self.linear_depth_m > 0:
+            diff = self.depth_inputs(cur) - self.depth_inputs(old)
+            pre = pre + nn.functional.conv2d(diff, self.depth_kernel, padding=1)
         return self.rest(pre.contiguous(memory_format=torch.channels_last))
 
     def pairs(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:

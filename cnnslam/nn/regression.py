@@ -145,10 +145,7 @@ class OdometryNet(nn.Module):
             raise ValueError(f"the depth cap must be > 0 m, found {cap_m}")
         grown = {"linear_depth_m": float(cap_m), "linear_depth_xy": bool(xy)}
         out = OdometryNet(NetConfig(**{**self.config.to_dict(), **grown}))
-        state = self.state_dict()
-        w = state["cnn.first.weight"]  # [2*c1, 3, 3, 3]
-        new = out.cnn.first.in_channels - w.shape[1]
-        state["cnn.first.weight"] = torch.cat([w, w.new_zeros(w.shape[0], new, *w.shape[2:])], 1)
+        state = {**out.state_dict(), **self.state_dict()}  # the new kernel as built: zero
         out.load_state_dict(state)
         return out
 

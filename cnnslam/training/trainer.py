@@ -141,6 +141,10 @@ class OptimSection(_Section):
     # summed estimate over its length; for errors independent from frame to frame it adds this
     # share of the frame loss, for an error repeated over the run the run's length times that.
     drift_loss_weight: float = Field(0.0, ge=0.0)
+    # The learning rate of a regression network's depth kernel (network.linear_depth_m) as a
+    # multiple of lr: Adam moves a kernel added at zero by about its rate a step, slowly next
+    # to trained weights whose gradients point one way.
+    depth_kernel_lr_scale: float = Field(1.0, gt=0.0)
     # Regression: the CNN part (weights and BatchNorm statistics) kept as init_from gave it and
     # only the fully connected head trained; a step then skips the convolutions' backward pass.
     freeze_cnn: bool = False
@@ -344,8 +348,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
     if cfg.optim.freeze_cnn:
         net.cnn.requires_grad_(False)
-    trained = [p for p in net.parameters() if p.requires_grad]
-    opt = torch.optim.Adam(trained, lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
+    opt = torch.optim.Adam(_param_groups(net, cfg.optim), weight_decay=cfg.optim.weight_decay)
     out = Path(cfg.output.dir)
     fresh = not (cfg.output.resume and (out / "last.pt").is_file())
     if cfg.init_from and cfg.init_cnn_from:
@@ -546,6 +549,18 @@ def _unrun(x: torch.Tensor) -> torch.Tensor:
     return x.flatten(0, 1) if x.dim() == 6 else x
 
 
+def _param_groups(net: torch.nn.Module, o: OptimSection) -> list[dict]:
+    """The trained weights for Adam: a regression network's depth kernel (a zero kernel added to
+    a trained network, CnnPart.depth_kernel) at depth_kernel_lr_scale times the rate."""
+    named = [(n, p) for n, p in net.named_parameters() if p.requires_grad]
+    depth = [p for n, p in named if n == "cnn.depth_kernel"]
+    groups = [{"params": [p for n, p in named if n != "cnn.depth_kernel"], "lr": o.lr}]
+    if depth:
+        s = o.depth_kernel_lr_scale
+        groups.append({"params": depth, "lr": o.lr * s, "lr_scale": s})
+    return groups
+
+
 def _loss(
     model, batch, use_nll: bool, classifier: bool, device: str, drift_weight: float = 0.0
 ) -> torch.Tensor:
@@ -596,8 +611,9 @@ def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epo
             break
         if o.lr_schedule == "cosine":
             frac = (epoch * per_epoch + step) / max(o.epochs * per_epoch, 1)
+            lr = o.lr_min + 0.5 * (o.lr - o.lr_min) * (1 + math.cos(math.pi * frac))
             for g in opt.param_groups:
-                g["lr"] = o.lr_min + 0.5 * (o.lr - o.lr_min) * (1 + math.cos(math.pi * frac))
+                g["lr"] = lr * g.get("lr_scale", 1.0)
         dev = "cuda" if info.device.startswith("cuda") else "cpu"
         with torch.autocast(dev, dtype=torch.bfloat16, enabled=o.bf16):
             loss = _loss(model, batch, use_nll, classifier, info.device, o.drift_loss_weight)
