@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cnnslam.geometry import interpolate_poses, inv_pose
+from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, step_motions
 from cnnslam.io.registry import open_log
 
 DEFAULT_THREADS = 2
@@ -149,28 +149,67 @@ def run_small_gicp(
 PEERS = {"kiss-icp": run_kiss_icp, "small-gicp": run_small_gicp}
 
 
+def on_true_rotations(gt: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, float]:
+    """The peer's frame-to-frame translations on the ground-truth rotations, T_n = T_{n-1}
+    [R_gt | t_peer] (the CNN-t protocol, so the two compare), and its path length over the
+    true one: how well the scans hold the translation."""
+    step, true = step_motions(poses)[1:], step_motions(gt)[1:]
+    T = [np.eye(4)]
+    for m, t in zip(true, step[:, :3, 3], strict=True):
+        T.append(T[-1] @ make_pose(m[:3, :3], t))
+    length = np.linalg.norm(step[:, :3, 3], axis=1).sum()
+    ratio = length / np.linalg.norm(true[:, :3, 3], axis=1).sum()
+    return np.asarray(T), float(ratio)
+
+
+def ground_truth(log: str, gt: str) -> np.ndarray:
+    """--gt: a KITTI pose file (LiDAR frame), or "log" for the log's own ground truth."""
+    if gt != "log":
+        from cnnslam.io.trajectory import read_kitti_poses
+
+        return read_kitti_poses(gt)
+    from cnnslam.factories import ground_truth_at
+
+    reader = open_log(log)
+    stamps = np.array([s.stamp_ns for s in reader], dtype=np.int64)
+    return ground_truth_at(reader.ground_truth(), stamps)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("log", help="MCAP log, rosbag2 folder or KITTI sequence")
     ap.add_argument("--peer", choices=sorted(PEERS), nargs="+", default=sorted(PEERS))
     ap.add_argument("--max-scans", type=int, default=None)
     ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
-    ap.add_argument("--gt", help="KITTI pose file of the ground truth (LiDAR frame) to score")
+    ap.add_argument(
+        "--gt", help='KITTI pose file of the ground truth (LiDAR frame) to score, or "log"'
+    )
+    ap.add_argument(
+        "--gt-rotation",
+        action="store_true",
+        help="also score the translations on the true rotations (as tools/eval_checkpoint.py)",
+    )
     args = ap.parse_args()
+    if args.gt_rotation and not args.gt:
+        raise SystemExit("--gt-rotation needs --gt")
+    gt_all = ground_truth(args.log, args.gt) if args.gt else None
     for name in args.peer:
         run = PEERS[name](args.log, max_scans=args.max_scans, threads=args.threads)
         line = f"{run.name}: {run.scans} scans, {run.seconds:.1f} s, {run.scans_per_s:.1f} scans/s"
         if args.gt:
             from cnnslam.evaluation import ate, kitti_odometry_error
-            from cnnslam.io.trajectory import read_kitti_poses
 
-            gt = read_kitti_poses(args.gt)[: run.scans]
+            gt = gt_all[: run.scans]
             k = kitti_odometry_error(gt, run.poses)
             a = ate(gt, run.poses, align="se3")
             line += (
                 f"; t_err {k.t_err_pct:.2f} %, r_err {k.r_err_deg_100m:.3f} deg/100m "
                 f"({k.num_segments} segments), ATE {a.stats.rmse:.3f} m"
             )
+            if args.gt_rotation:
+                T, ratio = on_true_rotations(gt, run.poses)
+                kt = kitti_odometry_error(gt, T)
+                line += f"; on the true rotations t_err {kt.t_err_pct:.2f} %, path {ratio:.4f}"
         print(line)
 
 
