@@ -41,8 +41,8 @@ class NetConfig:
     # The same before the last convolution, after the pooling before it (16 x 90 at the middle
     # width for a 64 x 360 input): depth where the features still hold a column per 4 degrees.
     mid_convs: int = 0
-    # > 0: a fourth input channel derived inside the network from the log depth, the depth
-    # itself, min(d - 1 m, cap) in metres, with this cap (CnnPart.inputs).
+    # > 0: the first layer also reads the depth itself, min(d - 1 m, cap) in metres with this
+    # cap, derived inside the network from the log depth (CnnPart.depth_inputs, depth_kernel).
     linear_depth_m: float = 0.0
     # With linear_depth_m: that depth as two channels instead, along the cell's bearing (x, y).
     linear_depth_xy: bool = False
