@@ -45,8 +45,8 @@ def main() -> None:
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
-    growths = args.fc_rank or args.n_previous or args.extra_convs or args.mid_convs
-    if (growths or args.linear_depth) and not isinstance(net, OdometryNet):
+    growths = (args.fc_rank, args.n_previous, args.extra_convs, args.mid_convs, args.linear_depth)
+    if any(growths) and not isinstance(net, OdometryNet):
         raise SystemExit(
             f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs,"
             " --linear-depth: for regression networks"

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, step_motions
+from cnnslam.geometry import interpolate_poses, inv_pose, step_motions
 from cnnslam.io.registry import open_log
 
 DEFAULT_THREADS = 2
@@ -153,26 +153,22 @@ def on_true_rotations(gt: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, fl
     """The peer's frame-to-frame translations on the ground-truth rotations, T_n = T_{n-1}
     [R_gt | t_peer] (the CNN-t protocol, so the two compare), and its path length over the
     true one: how well the scans hold the translation."""
+    from benchmark import compose, path_length_m  # benchmark imports this module
+
     step, true = step_motions(poses)[1:], step_motions(gt)[1:]
-    T = [np.eye(4)]
-    for m, t in zip(true, step[:, :3, 3], strict=True):
-        T.append(T[-1] @ make_pose(m[:3, :3], t))
-    length = np.linalg.norm(step[:, :3, 3], axis=1).sum()
-    ratio = length / np.linalg.norm(true[:, :3, 3], axis=1).sum()
-    return np.asarray(T), float(ratio)
+    T = compose(step[:, :3, 3], true[:, :3, :3])
+    return T, path_length_m(poses) / path_length_m(gt)
 
 
 def ground_truth(log: str, gt: str) -> np.ndarray:
     """--gt: a KITTI pose file (LiDAR frame), or "log" for the log's own ground truth."""
-    if gt != "log":
-        from cnnslam.io.trajectory import read_kitti_poses
+    if gt == "log":
+        from benchmark import ground_truth as of_log
 
-        return read_kitti_poses(gt)
-    from cnnslam.factories import ground_truth_at
+        return of_log(Path(log), None)
+    from cnnslam.io.trajectory import read_kitti_poses
 
-    reader = open_log(log)
-    stamps = np.array([s.stamp_ns for s in reader], dtype=np.int64)
-    return ground_truth_at(reader.ground_truth(), stamps)
+    return read_kitti_poses(gt)
 
 
 def main() -> None:
