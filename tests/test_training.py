@@ -710,3 +710,34 @@ def test_the_depth_kernel_trains_at_its_own_rate_and_on_the_cosine(tmp_path):
     assert model.net.config.linear_depth_xy
     with pytest.raises(ConfigError, match="depth_kernel_lr_scale"):
         train(_cfg(tmp_path, network=net, optim={**optim, "depth_kernel_lr_scale": 0.0}))
+
+
+def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
+    from cnnslam.training.trainer import _loss, distance_weights
+
+    t = torch.tensor([[0.3, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    np.testing.assert_allclose(distance_weights(t, 0.2), [2.4, 1.0, 1.2 / 2.2], rtol=1e-6)
+
+    class Erring(torch.nn.Module):  # a translation network erring by 0.1 (scaled) everywhere
+        def output_scale(self):
+            return torch.full((3,), 2.0)  # targets in scaled units: metres times 2
+
+        def forward(self, x):
+            return y + 0.1, torch.zeros_like(y)
+
+    x, y = torch.zeros(2, 2, 3, 2, 2), 2.0 * t[:2]  # a 0.3 m and a 1 m step
+
+    def loss(nll, c):
+        return float(_loss(Erring(), (x, y), nll, False, "cpu", 0.0, c))
+
+    # L2: mean of w e^2 = (2.4 + 1) / 2 * 0.01 instead of 0.01; the variance term is the same.
+    assert loss(False, 0.2) - loss(False, 0.0) == pytest.approx(0.007, abs=1e-6)
+    # NLL at log_var 0: 0.5 e^2 per output, weighted alike.
+    assert loss(True, 0.0) == pytest.approx(0.005, abs=1e-6)
+    assert loss(True, 0.2) == pytest.approx(0.0085, abs=1e-6)
+    s = train(_cfg(tmp_path, optim={"epochs": 1, "loss": "mse", "distance_weight_m": 0.2}))
+    assert np.isfinite(s["history"][0]["train_loss"])
+    bad = _classifier_cfg(tmp_path, "z", 0.5, 5)
+    bad["optim"]["distance_weight_m"] = 0.2
+    with pytest.raises(ConfigError, match="translation output"):
+        train(bad)

@@ -195,6 +195,13 @@ class CnnPart(nn.Module):
         return self.rest(pre.contiguous(memory_format=torch.channels_last))
 
 
-def gaussian_nll(mean: torch.Tensor, log_var: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """Mean negative log-likelihood of the targets under N(mean, exp(log_var)), per output."""
-    return 0.5 * (log_var + (target - mean) ** 2 * torch.exp(-log_var)).mean()
+def gaussian_nll(
+    mean: torch.Tensor,
+    log_var: torch.Tensor,
+    target: torch.Tensor,
+    weight: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """Mean negative log-likelihood of the targets under N(mean, exp(log_var)), per output;
+    weight (broadcast against the outputs) scales each term."""
+    nll = 0.5 * (log_var + (target - mean) ** 2 * torch.exp(-log_var))
+    return (nll if weight is None else nll * weight).mean()

@@ -35,6 +35,7 @@ from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
 from cnnslam.nn.classification import AXIS_NAMES, Comparator, window_estimate
 from cnnslam.nn.parts import gaussian_nll
+from cnnslam.nn.regression import OUTPUTS
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
     ENCODED_SUFFIX,
@@ -141,6 +142,11 @@ class OptimSection(_Section):
     # summed estimate over its length; for errors independent from frame to frame it adds this
     # share of the frame loss, for an error repeated over the run the run's length times that.
     drift_loss_weight: float = Field(0.0, ge=0.0)
+    # > 0 (translation): each sample's loss weighted by (1 + c) / (|t| + c), |t| its true step
+    # in metres and c this value. The KITTI metric counts the error per metre driven, so a slow
+    # step's error weighs more there than under a plain mean over the frames; a 1 m step keeps
+    # weight 1, c keeps a stop's weight finite.
+    distance_weight_m: float = Field(0.0, ge=0.0)
     # The learning rate of a regression network's depth kernel (network.linear_depth_m) as a
     # multiple of lr: Adam moves a kernel added at zero by about its rate a step, slowly next
     # to trained weights whose gradients point one way.
@@ -477,6 +483,8 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         )
     if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
         raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
+    if cfg.optim.distance_weight_m > 0 and "t" not in getattr(net.config, "kind", ""):
+        raise ConfigError("optim.distance_weight_m needs a network with a translation output")
     if isinstance(net, Comparator):
         a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
         if axis != "z":
@@ -561,8 +569,19 @@ def _param_groups(net: torch.nn.Module, o: OptimSection) -> list[dict]:
     return groups
 
 
+def distance_weights(t_m: torch.Tensor, c_m: float) -> torch.Tensor:
+    """(1 + c) / (|t| + c) for true steps t_m [B, 3] in metres (OptimSection.distance_weight_m)."""
+    return (1.0 + c_m) / (torch.linalg.vector_norm(t_m, dim=1) + c_m)
+
+
 def _loss(
-    model, batch, use_nll: bool, classifier: bool, device: str, drift_weight: float = 0.0
+    model,
+    batch,
+    use_nll: bool,
+    classifier: bool,
+    device: str,
+    drift_weight: float = 0.0,
+    distance_weight_m: float = 0.0,
 ) -> torch.Tensor:
     if classifier:
         prev, cands, cls = (b.to(device) for b in batch)
@@ -571,12 +590,19 @@ def _loss(
     runs = y.shape[:2] if y.dim() == 3 else None  # (B, K) of a WindowDataset batch
     y = y.flatten(0, 1) if runs else y
     mean, log_var = (o.float() for o in model(_unrun(x)))
+    w = None
+    if distance_weight_m > 0:
+        net = getattr(model, "module", model)  # DistributedDataParallel wraps the network
+        t = (y / net.output_scale().to(y.device))[:, OUTPUTS["t"]]  # the t outputs come first
+        w = distance_weights(t, distance_weight_m)[:, None]
     if use_nll:
-        loss = gaussian_nll(mean, log_var, y)
+        loss = gaussian_nll(mean, log_var, y, w)
     else:
         # L2 warm-up also moves log_var towards the residual (detached), so NLL starts sensibly.
         resid = (y - mean).detach() ** 2
-        loss = ((y - mean) ** 2).mean() + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
+        sq = (y - mean) ** 2
+        loss = (sq if w is None else sq * w).mean()
+        loss = loss + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
     if runs and drift_weight > 0:
         summed = (mean - y).reshape(*runs, -1).sum(1)  # a run's accumulated error (B, d)
         loss = loss + drift_weight * (summed**2).mean() / runs[1]
@@ -616,7 +642,15 @@ def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epo
                 g["lr"] = lr * g.get("lr_scale", 1.0)
         dev = "cuda" if info.device.startswith("cuda") else "cpu"
         with torch.autocast(dev, dtype=torch.bfloat16, enabled=o.bf16):
-            loss = _loss(model, batch, use_nll, classifier, info.device, o.drift_loss_weight)
+            loss = _loss(
+                model,
+                batch,
+                use_nll,
+                classifier,
+                info.device,
+                o.drift_loss_weight,
+                o.distance_weight_m,
+            )
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
