@@ -133,6 +133,26 @@ def test_export_tool_grows_a_regression_network_and_refuses_to_shrink_it(tmp_pat
     assert done.returncode != 0 and "for regression networks" in done.stderr
 
 
+def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_columns(tmp_path):
+    """--column-stride 2: 720 columns of 0.5 deg in the file's network and encoder, the old
+    outputs on the mean of each two columns."""
+    torch.manual_seed(2)
+    net = _net(n_previous=1)
+    src, dst = tmp_path / "last.pt", tmp_path / "fine.pt"
+    save_checkpoint(src, net, ENC, {"epoch": 1})
+    done = _export(src, dst, "--column-stride", "2")
+    assert done.returncode == 0, done.stderr
+    fine, ckpt = load_network(dst)
+    assert (fine.config.cols, fine.config.column_stride) == (720, 2)
+    assert ckpt.encoder["resolution_deg"] == ENC["resolution_deg"] / 2
+    x = torch.rand(2, 2, 3, 16, 720) * 3
+    with torch.no_grad():
+        a, b = fine.eval()(x)[0], net.eval()(x.unflatten(-1, (360, 2)).mean(-1))[0]
+    torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+    done = _export(dst, tmp_path / "again.pt", "--column-stride", "2")
+    assert done.returncode != 0 and "column stride already" in done.stderr
+
+
 def _export(src, dst, *flags):
     """tools/export_model.py SRC DST FLAGS in a fresh interpreter."""
     import subprocess

@@ -329,3 +329,39 @@ def test_a_network_given_the_linear_depth_keeps_its_outputs_until_trained(batch_
         grown.with_linear_depth(50.0)
     with pytest.raises(ValueError, match="must be > 0"):
         net.with_linear_depth(0.0)
+
+
+@pytest.mark.parametrize("batch_norm", [False, True])
+def test_a_column_stride_reads_fine_frames_as_their_coarse_means(batch_norm, tmp_path):
+    from cnnslam.nn.checkpoint import load_network, save_checkpoint
+
+    torch.manual_seed(8)
+    cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
+    net = OdometryNet(cfg).deepened(extra_convs=1).eval()
+    fine = net.with_column_stride(2).eval()
+    c = fine.config
+    assert (c.cols, c.column_stride, c.feature_shape()) == (720, 2, net.config.feature_shape())
+    assert fine.cnn.first.weight.shape == (8, 3, 3, 6)
+    # 720 columns of R / 2: the coarse network on the mean of each two (zero padding alike).
+    x = torch.rand(2, 3, 3, 16, 720) * 3
+    coarse = x.unflatten(-1, (360, 2)).mean(-1)
+    for a, b in zip(fine(x), net(coarse), strict=True):
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+    # The fine kernel trains apart: another split of a kernel column changes the outputs.
+    with torch.no_grad():
+        fine.cnn.first.weight[..., 0::2] *= 1.5
+        fine.cnn.first.weight[..., 1::2] *= 0.5
+    assert not torch.allclose(fine(x)[0], net(coarse)[0])
+    _assert_streams_alike(fine, x)
+    save_checkpoint(tmp_path / "fine.pt", fine, {"n_rings": 16, "resolution_deg": 0.5})
+    back, _ = load_network(tmp_path / "fine.pt")
+    assert back.config.column_stride == 2
+    torch.testing.assert_close(back.eval()(x)[0], fine(x)[0])
+    with pytest.raises(ValueError, match="column stride already"):
+        fine.with_column_stride(2)
+    with pytest.raises(ValueError, match=">= 2"):
+        net.with_column_stride(1)
+    with pytest.raises(ValueError, match="divide cols"):
+        NetConfig(cols=361, column_stride=2).validate()
+    with pytest.raises(ValueError, match="one or the other"):
+        NetConfig(column_stride=2, linear_depth_m=50.0).validate()

@@ -15,7 +15,9 @@ pooling; the new ones start as the identity (init_from, network.extra_convs: K).
 does the same before its last convolution (network.mid_convs: K). --linear-depth CAP adds the
 depth itself, capped at CAP m, as a fourth input of the first layer, its weights zero
 (network.linear_depth_m: CAP); with --depth-xy as x and y along each cell's bearing
-(network.linear_depth_xy: true).
+(network.linear_depth_xy: true). --column-stride S makes it read frames of S times as many
+columns (R / S degrees; the file's encoder says so) through a first layer of width 3 S and
+stride S, each kernel column spread over the S fine ones it covers (network.column_stride: S).
 """
 
 from __future__ import annotations
@@ -41,16 +43,25 @@ def main() -> None:
     ap.add_argument("--mid-convs", type=int, default=0, help="K residual convs before the last")
     ap.add_argument("--linear-depth", type=float, default=0.0, help="read the depth, cap CAP m")
     ap.add_argument("--depth-xy", action="store_true", help="that depth as x and y")
+    ap.add_argument("--column-stride", type=int, default=0, help="read R / S degree columns")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
     meta.pop("weights_dtype", None)  # a float16 file is loaded as float32
-    growths = (args.fc_rank, args.n_previous, args.extra_convs, args.mid_convs, args.linear_depth)
+    growths = (
+        args.fc_rank,
+        args.n_previous,
+        args.extra_convs,
+        args.mid_convs,
+        args.linear_depth,
+        args.column_stride,
+    )
     if any(growths) and not isinstance(net, OdometryNet):
         raise SystemExit(
             f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs,"
-            " --linear-depth: for regression networks"
+            " --linear-depth, --column-stride: for regression networks"
         )
+    encoder = dict(ckpt.encoder)
     # Function-preserving growths of a regression network, in this order.
     for value, grow, done in (
         (args.n_previous, lambda n, v: n.with_previous(v), "grown to N = {}: new pairs' weights 0"),
@@ -61,6 +72,11 @@ def main() -> None:
             lambda n, v: n.with_linear_depth(v, args.depth_xy),
             "depth read to {} m, weights 0",
         ),
+        (
+            args.column_stride,
+            lambda n, v: n.with_column_stride(v),
+            "column stride {}: each kernel column spread over the fine ones",
+        ),
     ):
         if value:
             try:
@@ -68,6 +84,8 @@ def main() -> None:
             except ValueError as e:
                 raise SystemExit(f"{args.checkpoint}: {e}") from None
             print(done.format(value))
+    if args.column_stride:
+        encoder["resolution_deg"] = ckpt.encoder["resolution_deg"] / args.column_stride
     c = net.config
     # One random input for both checks: N+1 frames, or a classifier's M_{n-1} and 4 candidates.
     if isinstance(net, OdometryNet):
@@ -98,9 +116,9 @@ def main() -> None:
         change = float((outputs(net) - ref).abs().max())
         print(f"float16 weights change the outputs by at most {change:.2e}")
         net.half()
-    save_checkpoint(args.output, net, ckpt.encoder, meta)
+    save_checkpoint(args.output, net, encoder, meta)
     size_mb = args.output.stat().st_size / 1e6
-    print(f"wrote {args.output} ({size_mb:.1f} MB): {net.config.to_dict()} encoder {ckpt.encoder}")
+    print(f"wrote {args.output} ({size_mb:.1f} MB): {net.config.to_dict()} encoder {encoder}")
     print(f"meta: { {k: meta[k] for k in list(meta)[:12]} }")
 
 

@@ -46,6 +46,10 @@ class NetConfig:
     linear_depth_m: float = 0.0
     # With linear_depth_m: that depth as two channels instead, along the cell's bearing (x, y).
     linear_depth_xy: bool = False
+    # > 1: frames of `cols` columns (R / s degrees each) read by a first layer of width 3 s and
+    # stride s, so every layer after it sees what it sees at R (cols / s columns): finer
+    # cells, where the cell means of the coarse ones lose part of a step (CnnPart.first).
+    column_stride: int = 1
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -63,7 +67,7 @@ class NetConfig:
 
     def feature_shape(self) -> tuple[int, int, int]:
         """[C, H, W] of one pair's features after the CNN part."""
-        h, w = self.n_rings, self.cols
+        h, w = self.n_rings, self.cols // self.column_stride
         for _ in self.channels:
             h, w = h // 2, w // 2
         return (self.channels[-1], h, w)
@@ -81,6 +85,13 @@ class NetConfig:
                 raise ValueError(f"{name} must be >= 0, found {getattr(self, name)}")
         if self.linear_depth_xy and self.linear_depth_m <= 0:
             raise ValueError("linear_depth_xy needs linear_depth_m > 0 (the depth cap)")
+        if self.column_stride < 1 or self.cols % self.column_stride:
+            raise ValueError(
+                f"column_stride must be >= 1 and divide cols={self.cols},"
+                f" found {self.column_stride}"
+            )
+        if self.column_stride > 1 and self.linear_depth_m > 0:
+            raise ValueError("column_stride > 1 and linear_depth_m: one or the other")
         if self.mid_convs and len(self.channels) < 2:
             raise ValueError(f"mid_convs need two or more convolutions, found {self.channels}")
         if not 0 <= self.fc_rank <= self.hidden:
@@ -120,6 +131,7 @@ class CnnPart(nn.Module):
         mid_convs: int = 0,
         linear_depth_m: float = 0.0,
         linear_depth_xy: bool = False,
+        column_stride: int = 1,
     ) -> None:
         super().__init__()
         c1 = channels[0]
@@ -127,7 +139,11 @@ class CnnPart(nn.Module):
         self.linear_depth_m = float(linear_depth_m)
         self.linear_depth_xy = bool(linear_depth_xy) and self.linear_depth_m > 0
         # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
-        self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
+        # With column stride s its output column j covers the input columns s (j - 1) to
+        # s (j + 2) - 1: the three coarse columns a 3 x 3 kernel covers at R.
+        s = int(column_stride)
+        self.first_kw = {"stride": (1, s), "padding": (1, s)}
+        self.first = nn.Conv2d(N_IN, 2 * c1, (3, 3 * s), bias=False, **self.first_kw)
         if self.linear_depth_m > 0:
             # The derived depth channels' kernel K, applied as W_a = K to the current frame and
             # W_b = -K to the older one: the pair's depth difference (a forward step, some
@@ -180,9 +196,9 @@ class CnnPart(nn.Module):
         one 6-channel convolution. The same function as pairs(frame_features(.)), cheaper to
         train: slicing the shared responses costs more in the backward pass than it saves."""
         w = self.first.weight
-        w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3] = [W_a | W_b]
+        w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3 s] = [W_a | W_b]
         x = torch.cat([cur, old], dim=1)
-        pre = nn.functional.conv2d(x, w_pair, self.first_bias, padding=1)
+        pre = nn.functional.conv2d(x, w_pair, self.first_bias, **self.first_kw)
         if self.linear_depth_m > 0:
             diff = self.depth_inputs(cur) - self.depth_inputs(old)
             pre = pre + nn.functional.conv2d(diff, self.depth_kernel, padding=1)

@@ -33,6 +33,7 @@ class OdometryNet(nn.Module):
             config.mid_convs,
             config.linear_depth_m,
             config.linear_depth_xy,
+            config.column_stride,
         )
         c, h, w = config.feature_shape()
         n_in, r = config.n_previous * c * h * w, config.fc_rank
@@ -146,6 +147,25 @@ class OdometryNet(nn.Module):
         grown = {"linear_depth_m": float(cap_m), "linear_depth_xy": bool(xy)}
         out = OdometryNet(NetConfig(**{**self.config.to_dict(), **grown}))
         state = {**out.state_dict(), **self.state_dict()}  # the new kernel as built: zero
+        out.load_state_dict(state)
+        return out
+
+    def with_column_stride(self, stride: int) -> OdometryNet:
+        """A copy for frames of `stride` times as many columns (R / stride degrees), its first
+        layer of width 3 stride and that stride (NetConfig.column_stride). Each coarse kernel
+        column is spread over the `stride` fine columns it covers, divided by stride, so the
+        copy gives this network's outputs on the fine frames' means over each `stride`
+        columns: on the coarse frames, but for how the cells' means round."""
+        c = self.config
+        if c.column_stride != 1:
+            raise ValueError(f"the network has a column stride already ({c.column_stride})")
+        if stride < 2:
+            raise ValueError(f"the column stride must be >= 2, found {stride}")
+        grown = {"cols": c.cols * int(stride), "column_stride": int(stride)}
+        out = OdometryNet(NetConfig(**{**c.to_dict(), **grown}))
+        state = self.state_dict()
+        w = state["cnn.first.weight"]
+        state["cnn.first.weight"] = w.repeat_interleave(int(stride), dim=3) / stride
         out.load_state_dict(state)
         return out
 

@@ -68,6 +68,7 @@ class NetworkSection(_Section):
     mid_convs: int = 0  # regression: residual convolutions before its last convolution
     linear_depth_m: float = 0.0  # regression: > 0 also reads the depth itself, capped (m)
     linear_depth_xy: bool = False  # that depth as x and y along each cell's bearing
+    column_stride: int = 1  # regression: > 1 a first layer of that stride on finer columns
     hidden: int = 128
     fc_rank: int = 0  # > 0: the first FC layer as a rank-fc_rank product (a smaller model)
     dropout: float = 0.2
@@ -305,6 +306,7 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "mid_convs": n.mid_convs,
         "linear_depth_m": n.linear_depth_m,
         "linear_depth_xy": n.linear_depth_xy,
+        "column_stride": n.column_stride,
         "hidden": n.hidden,
         "fc_rank": n.fc_rank,
         "dropout": n.dropout,
