@@ -135,7 +135,7 @@ def test_export_tool_grows_a_regression_network_and_refuses_to_shrink_it(tmp_pat
 
 def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_columns(tmp_path):
     """--column-stride 2: 720 columns of 0.5 deg in the file's network and encoder, the old
-    outputs on the mean of each two columns."""
+    outputs on the mean of each two columns; then --filled-mask, the outputs kept."""
     torch.manual_seed(2)
     net = _net(n_previous=1)
     src, dst = tmp_path / "last.pt", tmp_path / "fine.pt"
@@ -151,6 +151,14 @@ def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_c
     torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
     done = _export(dst, tmp_path / "again.pt", "--column-stride", "2")
     assert done.returncode != 0 and "column stride already" in done.stderr
+    # --filled-mask on top: the mask's kernel zero, the same outputs.
+    masked = tmp_path / "masked.pt"
+    done = _export(dst, masked, "--filled-mask")
+    assert done.returncode == 0, done.stderr
+    net2, _ = load_network(masked)
+    assert net2.config.filled_mask and net2.config.column_stride == 2
+    with torch.no_grad():
+        torch.testing.assert_close(net2.eval()(x)[0], a)
 
 
 def _export(src, dst, *flags):

@@ -365,3 +365,45 @@ def test_a_column_stride_reads_fine_frames_as_their_coarse_means(batch_norm, tmp
         NetConfig(cols=361, column_stride=2).validate()
     with pytest.raises(ValueError, match="one or the other"):
         NetConfig(column_stride=2, linear_depth_m=50.0).validate()
+
+
+def test_the_filled_mask_marks_the_cells_with_points_and_not_the_interpolated_ones():
+    from cnnslam.lidar.encoding import Encoder
+
+    rng = np.random.default_rng(3)
+    enc = Encoder(4, resolution_deg=10.0)  # 36 columns: column c holds azimuths c*10 - 180 deg
+    az = np.radians(np.r_[[15.0, 55.0], rng.uniform(0, 360, 200)] - 180 + 0.01)
+    ring = np.r_[[0, 0], np.full(200, 2)]  # ring 0: columns 1 and 5 only; rings 1 and 3 empty
+    d = rng.uniform(3, 30, len(az))
+    xyz = np.c_[d * np.cos(az), d * np.sin(az), rng.uniform(-2, 1, len(az))]
+    m = enc.encode(xyz, rng.uniform(0, 1, len(az)), ring)
+    col = np.floor((az + np.pi) / np.radians(10.0)).astype(int) % 36
+    want = np.zeros((4, 36), bool)
+    want[ring, col] = True
+    got = CnnPart.filled_mask(torch.from_numpy(m)[None])[0, 0].numpy()
+    np.testing.assert_array_equal(got, want)
+    assert got[0].sum() == 2 and not got[1].any()  # 3 interpolated cells between, then wrapping
+
+
+@pytest.mark.parametrize("batch_norm", [False, True])
+def test_a_network_given_the_filled_mask_keeps_its_outputs_until_trained(batch_norm, tmp_path):
+    from cnnslam.nn.checkpoint import load_network, save_checkpoint
+
+    torch.manual_seed(9)
+    cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
+    net = OdometryNet(cfg).eval()
+    masked = net.with_filled_mask().eval()
+    assert masked.config.filled_mask and masked.cnn.mask_kernel.shape == (8, 1, 3, 3)
+    x = torch.rand(2, 3, 3, 16, 360) * 3
+    x[..., 100:110] = torch.linspace(0, 1, 10)  # an interpolated-looking span in every row
+    for a, b in zip(masked(x), net(x), strict=True):
+        torch.testing.assert_close(a, b)
+    with torch.no_grad():
+        masked.cnn.mask_kernel.normal_()
+    assert not torch.allclose(masked(x)[0], net(x)[0])
+    _assert_streams_alike(masked, x)  # the per-frame split holds for the mask too
+    save_checkpoint(tmp_path / "masked.pt", masked, {"n_rings": 16})
+    back, _ = load_network(tmp_path / "masked.pt")
+    torch.testing.assert_close(back.eval()(x)[0], masked(x)[0])
+    with pytest.raises(ValueError, match="already"):
+        masked.with_filled_mask()

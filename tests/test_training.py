@@ -712,6 +712,16 @@ def test_the_depth_kernel_trains_at_its_own_rate_and_on_the_cosine(tmp_path):
         train(_cfg(tmp_path, network=net, optim={**optim, "depth_kernel_lr_scale": 0.0}))
 
 
+def test_the_mask_kernel_trains_at_its_own_rate(tmp_path):
+    optim = {"epochs": 1, "lr": 1e-3, "mask_kernel_lr_scale": 10.0}
+    s = train(_cfg(tmp_path, network={"filled_mask": True}, optim=optim))
+    ckpt = torch.load(s["last"], weights_only=True)
+    groups = ckpt["optimizer"]["param_groups"]
+    assert len(groups) == 2 and groups[1]["lr"] == pytest.approx(10.0 * groups[0]["lr"])
+    assert float(ckpt["state_dict"]["cnn.mask_kernel"].abs().sum()) > 0
+    assert TranslationModel.load(s["last"]).net.config.filled_mask
+
+
 def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     from cnnslam.training.trainer import _loss, distance_weights
 

@@ -18,6 +18,8 @@ depth itself, capped at CAP m, as a fourth input of the first layer, its weights
 (network.linear_depth_xy: true). --column-stride S makes it read frames of S times as many
 columns (R / S degrees; the file's encoder says so) through a first layer of width 3 S and
 stride S, each kernel column spread over the S fine ones it covers (network.column_stride: S).
+--filled-mask adds each frame's mask of the cells with points (not interpolated) as an input of
+the first layer, its weights zero (network.filled_mask: true).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ def main() -> None:
     ap.add_argument("--linear-depth", type=float, default=0.0, help="read the depth, cap CAP m")
     ap.add_argument("--depth-xy", action="store_true", help="that depth as x and y")
     ap.add_argument("--column-stride", type=int, default=0, help="read R / S degree columns")
+    ap.add_argument("--filled-mask", action="store_true", help="read where cells hold points")
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
@@ -55,11 +58,12 @@ def main() -> None:
         args.mid_convs,
         args.linear_depth,
         args.column_stride,
+        args.filled_mask,
     )
     if any(growths) and not isinstance(net, OdometryNet):
         raise SystemExit(
             f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs,"
-            " --linear-depth, --column-stride: for regression networks"
+            " --linear-depth, --column-stride, --filled-mask: for regression networks"
         )
     encoder = dict(ckpt.encoder)
     # Function-preserving growths of a regression network, in this order.
@@ -77,6 +81,7 @@ def main() -> None:
             lambda n, v: n.with_column_stride(v),
             "column stride {}: each kernel column spread over the fine ones",
         ),
+        (args.filled_mask, lambda n, v: n.with_filled_mask(), "filled mask read, weights 0"),
     ):
         if value:
             try:

@@ -24,6 +24,10 @@ N_IN = 3  # channels of one encoded frame
 # a step whatever the input's scale, so in tens of metres it learned ten times slower in what the
 # network outputs (session 20: after 400 steps its kernel was 1/150 of the log depth's).
 LINEAR_DEPTH_UNIT_M = 1.0
+# A cell the encoder filled by interpolation lies on the straight line between its row
+# neighbours in all three channels; a cell with points does not (session 21: a second difference
+# over this in some channel marked the cells with points of two HDL-64 scans to 1 in 23,040).
+FILLED_TOLERANCE = 1e-5
 
 
 @dataclass
@@ -50,6 +54,9 @@ class NetConfig:
     # stride s, so every layer after it sees what it sees at R (cols / s columns): finer
     # cells, where the cell means of the coarse ones lose part of a step (CnnPart.first).
     column_stride: int = 1
+    # The first layer also reads each frame's mask of the cells that hold points (1) and those
+    # the encoder interpolated (0), derived inside the network (CnnPart.filled_mask).
+    filled_mask: bool = False
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -132,6 +139,7 @@ class CnnPart(nn.Module):
         linear_depth_m: float = 0.0,
         linear_depth_xy: bool = False,
         column_stride: int = 1,
+        filled_mask: bool = False,
     ) -> None:
         super().__init__()
         c1 = channels[0]
@@ -150,6 +158,11 @@ class CnnPart(nn.Module):
             # metres) and not the depths themselves (up to the cap), whose sum would swamp it.
             n_depth = 2 if self.linear_depth_xy else 1
             self.depth_kernel = nn.Parameter(torch.zeros(c1, n_depth, 3, 3))
+        if filled_mask:
+            # Its kernel per frame, [W_a | W_b] like the first layer's: where each frame of the
+            # pair has points.
+            self.mask_kernel = nn.Parameter(torch.zeros(2 * c1, 1, *self.first.kernel_size))
+        self.filled = bool(filled_mask)
         self.first_bias = nn.Parameter(torch.zeros(c1))
 
         def norm(c: int) -> list[nn.Module]:
@@ -183,9 +196,20 @@ class CnnPart(nn.Module):
         a = a - torch.pi
         return torch.cat([d * torch.cos(a), d * torch.sin(a)], dim=1)
 
+    @staticmethod
+    def filled_mask(x: torch.Tensor) -> torch.Tensor:
+        """[B, 3, H, W] frames -> [B, 1, H, W]: 1 where a cell holds points, 0 where the encoder
+        interpolated it (Sec. III-A: linearly from its row neighbours, wrapping) or its row is
+        empty. The paper's matrix does not say which is which; a learned reader of a pair
+        should not take an interpolated span for a surface that moved."""
+        d2 = torch.roll(x, 1, -1) - 2 * x + torch.roll(x, -1, -1)
+        return (d2.abs() > FILLED_TOLERANCE).any(dim=1, keepdim=True).to(x.dtype)
+
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:
         """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
         out = self.first(x)
+        if self.filled:
+            out = out + nn.functional.conv2d(self.filled_mask(x), self.mask_kernel, **self.first_kw)
         if self.linear_depth_m <= 0:
             return out
         k = nn.functional.conv2d(self.depth_inputs(x), self.depth_kernel, padding=1)
@@ -199,6 +223,10 @@ class CnnPart(nn.Module):
         w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3 s] = [W_a | W_b]
         x = torch.cat([cur, old], dim=1)
         pre = nn.functional.conv2d(x, w_pair, self.first_bias, **self.first_kw)
+        if self.filled:
+            m, k = torch.cat([self.filled_mask(cur), self.filled_mask(old)], 1), self.mask_kernel
+            k_pair = torch.cat([k[: self.c1], k[self.c1 :]], dim=1)  # [c1, 2, 3, 3 s]
+            pre = pre + nn.functional.conv2d(m, k_pair, **self.first_kw)
         if self.linear_depth_m > 0:
             diff = self.depth_inputs(cur) - self.depth_inputs(old)
             pre = pre + nn.functional.conv2d(diff, self.depth_kernel, padding=1)

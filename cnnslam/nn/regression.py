@@ -34,6 +34,7 @@ class OdometryNet(nn.Module):
             config.linear_depth_m,
             config.linear_depth_xy,
             config.column_stride,
+            config.filled_mask,
         )
         c, h, w = config.feature_shape()
         n_in, r = config.n_previous * c * h * w, config.fc_rank
@@ -167,6 +168,16 @@ class OdometryNet(nn.Module):
         w = state["cnn.first.weight"]
         state["cnn.first.weight"] = w.repeat_interleave(int(stride), dim=3) / stride
         out.load_state_dict(state)
+        return out
+
+    def with_filled_mask(self) -> OdometryNet:
+        """A copy whose first layer also reads each frame's mask of cells with points
+        (NetConfig.filled_mask), its kernel zero, so it gives this network's outputs until
+        trained on."""
+        if self.config.filled_mask:
+            raise ValueError("the network reads the filled mask already")
+        out = OdometryNet(NetConfig(**{**self.config.to_dict(), "filled_mask": True}))
+        out.load_state_dict({**out.state_dict(), **self.state_dict()})  # the new kernel: zero
         return out
 
     def output_scale(self) -> torch.Tensor:

@@ -69,6 +69,7 @@ class NetworkSection(_Section):
     linear_depth_m: float = 0.0  # regression: > 0 also reads the depth itself, capped (m)
     linear_depth_xy: bool = False  # that depth as x and y along each cell's bearing
     column_stride: int = 1  # regression: > 1 a first layer of that stride on finer columns
+    filled_mask: bool = False  # regression: the first layer also reads where cells hold points
     hidden: int = 128
     fc_rank: int = 0  # > 0: the first FC layer as a rank-fc_rank product (a smaller model)
     dropout: float = 0.2
@@ -152,6 +153,8 @@ class OptimSection(_Section):
     # multiple of lr: Adam moves a kernel added at zero by about its rate a step, slowly next
     # to trained weights whose gradients point one way.
     depth_kernel_lr_scale: float = Field(1.0, gt=0.0)
+    # The same for the filled mask's kernel (network.filled_mask).
+    mask_kernel_lr_scale: float = Field(1.0, gt=0.0)
     # Regression: the CNN part (weights and BatchNorm statistics) kept as init_from gave it and
     # only the fully connected head trained; a step then skips the convolutions' backward pass.
     freeze_cnn: bool = False
@@ -307,6 +310,7 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "linear_depth_m": n.linear_depth_m,
         "linear_depth_xy": n.linear_depth_xy,
         "column_stride": n.column_stride,
+        "filled_mask": n.filled_mask,
         "hidden": n.hidden,
         "fc_rank": n.fc_rank,
         "dropout": n.dropout,
@@ -560,14 +564,19 @@ def _unrun(x: torch.Tensor) -> torch.Tensor:
 
 
 def _param_groups(net: torch.nn.Module, o: OptimSection) -> list[dict]:
-    """The trained weights for Adam: a regression network's depth kernel (a zero kernel added to
-    a trained network, CnnPart.depth_kernel) at depth_kernel_lr_scale times the rate."""
+    """The trained weights for Adam: a regression network's depth and mask kernels (zero
+    kernels added to a trained network, CnnPart.depth_kernel and mask_kernel) at
+    depth_kernel_lr_scale and mask_kernel_lr_scale times the rate."""
+    scaled = {
+        "cnn.depth_kernel": o.depth_kernel_lr_scale,
+        "cnn.mask_kernel": o.mask_kernel_lr_scale,
+    }
     named = [(n, p) for n, p in net.named_parameters() if p.requires_grad]
-    depth = [p for n, p in named if n == "cnn.depth_kernel"]
-    groups = [{"params": [p for n, p in named if n != "cnn.depth_kernel"], "lr": o.lr}]
-    if depth:
-        s = o.depth_kernel_lr_scale
-        groups.append({"params": depth, "lr": o.lr * s, "lr_scale": s})
+    groups = [{"params": [p for n, p in named if n not in scaled], "lr": o.lr}]
+    for name, s in scaled.items():
+        own = [p for n, p in named if n == name]
+        if own:
+            groups.append({"params": own, "lr": o.lr * s, "lr_scale": s})
     return groups
 
 
