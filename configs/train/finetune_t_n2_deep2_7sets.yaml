@@ -7,6 +7,11 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_7sets.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-7sets/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run (session 21, 9 epochs of 445-692 s on one thread, 92 min): ema_val_t_err_m 0.0696 0.0613
+# 0.0604 0.0616 0.0624 0.0638 0.0641 0.0634 0.0634 (the shipped model 0.0606). Its ema.pt over the
+# six 1000-scan logs 1.72 % (long 1.47 / 1.90 / 1.22, fresh 1.84 / 2.25 / 1.44) against the
+# shipped 1.37 %: half the data costs a third of a point, so stages on these sets compare with
+# this, not with the shipped model.
 network:
   kind: t
   n_previous: 2

@@ -7,6 +7,12 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_dist.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-dist/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Tried (session 21, 9 epochs beside its control, 92 min): ema_val_t_err_m 0.0677 0.0597 0.0585
+# 0.0583 0.0581 0.0582 0.0582 0.0585 0.0593, the lowest of any stage. Its ema.pt over the six
+# 1000-scan logs 1.53 % (long 1.36 / 1.62 / 0.74, fresh 1.58 / 2.02 / 1.71) against the control's
+# 1.72 %, a lower frame error on all six; not shipped (the shipped model, on all fourteen sets,
+# 1.37 %). With finetune_t_n2_deep2_mid2.yaml (1.52 %, the same seven sets) the largest gain over
+# the control; the next stage: this weight on the fourteen sets.
 network:
   kind: t
   n_previous: 2

@@ -12,6 +12,7 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_mask.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-mask/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Not run yet: session 21 stopped it after 4 minutes to rebuild the seven older sets instead.
 network:
   kind: t
   n_previous: 2
