@@ -135,7 +135,6 @@ def test_batch_forward_equals_shared_frame_features():
 
 
 def test_factored_head_at_full_rank_is_the_same_network_and_lower_rank_is_smaller(tmp_path):
-    from cnnslam.nn.checkpoint import load_network, save_checkpoint
 
     torch.manual_seed(3)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=True)
@@ -153,10 +152,7 @@ def test_factored_head_at_full_rank_is_the_same_network_and_lower_rank_is_smalle
     torch.testing.assert_close(s_P[:3], s_W[:3], rtol=1e-4, atol=1e-6)
     assert float(s_P[3:].abs().max()) < 1e-4
     # The factored architecture round-trips through a checkpoint.
-    save_checkpoint(tmp_path / "small.pt", small, {"n_rings": 16})
-    back, _ = load_network(tmp_path / "small.pt")
-    assert back.config.fc_rank == 3
-    torch.testing.assert_close(back.eval()(x)[0], small(x)[0])
+    assert _assert_round_trips(small, x, tmp_path / "small.pt").config.fc_rank == 3
     with pytest.raises(ValueError, match="already factored"):
         small.factored(2)
     with pytest.raises(ValueError, match="fc_rank"):
@@ -196,9 +192,18 @@ def _assert_streams_alike(net: OdometryNet, x: torch.Tensor) -> None:
     np.testing.assert_allclose(outs[-1][0], model.predict(frames)[0], rtol=1e-4, atol=1e-5)
 
 
+def _assert_round_trips(net: OdometryNet, x: torch.Tensor, path) -> OdometryNet:
+    """The network through a checkpoint file: the same outputs; the loaded one returned."""
+    from cnnslam.nn.checkpoint import load_network, save_checkpoint
+
+    save_checkpoint(path, net, {"n_rings": 16})
+    back, _ = load_network(path)
+    torch.testing.assert_close(back.eval()(x)[0], net.eval()(x)[0])
+    return back
+
+
 @pytest.mark.parametrize("batch_norm", [False, True])
 def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(batch_norm, tmp_path):
-    from cnnslam.nn.checkpoint import load_network, save_checkpoint
 
     torch.manual_seed(5)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
@@ -213,10 +218,7 @@ def test_a_deepened_network_gives_its_outputs_until_trained_and_streams_alike(ba
     assert not torch.allclose(deep(x)[0], net(x)[0])
     # Streaming gives the batch result, and the file round-trips.
     _assert_streams_alike(deep, x)
-    save_checkpoint(tmp_path / "deep.pt", deep, {"n_rings": 16})
-    back, _ = load_network(tmp_path / "deep.pt")
-    assert back.config.extra_convs == 2
-    torch.testing.assert_close(back.eval()(x)[0], deep(x)[0])
+    assert _assert_round_trips(deep, x, tmp_path / "deep.pt").config.extra_convs == 2
     with pytest.raises(ValueError, match="gain, not lose"):
         deep.deepened(1)
     with pytest.raises(ValueError, match="extra_convs"):
@@ -333,7 +335,6 @@ def test_a_network_given_the_linear_depth_keeps_its_outputs_until_trained(batch_
 
 @pytest.mark.parametrize("batch_norm", [False, True])
 def test_a_column_stride_reads_fine_frames_as_their_coarse_means(batch_norm, tmp_path):
-    from cnnslam.nn.checkpoint import load_network, save_checkpoint
 
     torch.manual_seed(8)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
@@ -353,10 +354,7 @@ def test_a_column_stride_reads_fine_frames_as_their_coarse_means(batch_norm, tmp
         fine.cnn.first.weight[..., 1::2] *= 0.5
     assert not torch.allclose(fine(x)[0], net(coarse)[0])
     _assert_streams_alike(fine, x)
-    save_checkpoint(tmp_path / "fine.pt", fine, {"n_rings": 16, "resolution_deg": 0.5})
-    back, _ = load_network(tmp_path / "fine.pt")
-    assert back.config.column_stride == 2
-    torch.testing.assert_close(back.eval()(x)[0], fine(x)[0])
+    assert _assert_round_trips(fine, x, tmp_path / "fine.pt").config.column_stride == 2
     with pytest.raises(ValueError, match="column stride already"):
         fine.with_column_stride(2)
     with pytest.raises(ValueError, match=">= 2"):
@@ -387,7 +385,6 @@ def test_the_filled_mask_marks_the_cells_with_points_and_not_the_interpolated_on
 
 @pytest.mark.parametrize("batch_norm", [False, True])
 def test_a_network_given_the_filled_mask_keeps_its_outputs_until_trained(batch_norm, tmp_path):
-    from cnnslam.nn.checkpoint import load_network, save_checkpoint
 
     torch.manual_seed(9)
     cfg = NetConfig(n_previous=2, n_rings=16, channels=[4, 8, 8], hidden=12, batch_norm=batch_norm)
@@ -402,8 +399,6 @@ def test_a_network_given_the_filled_mask_keeps_its_outputs_until_trained(batch_n
         masked.cnn.mask_kernel.normal_()
     assert not torch.allclose(masked(x)[0], net(x)[0])
     _assert_streams_alike(masked, x)  # the per-frame split holds for the mask too
-    save_checkpoint(tmp_path / "masked.pt", masked, {"n_rings": 16})
-    back, _ = load_network(tmp_path / "masked.pt")
-    torch.testing.assert_close(back.eval()(x)[0], masked(x)[0])
+    assert _assert_round_trips(masked, x, tmp_path / "masked.pt").config.filled_mask
     with pytest.raises(ValueError, match="already"):
         masked.with_filled_mask()

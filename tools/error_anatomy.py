@@ -25,8 +25,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from benchmark import ROOT, TEST_SEQUENCES, compose, encoded, ground_truth  # noqa: E402
-from eval_checkpoint import logs  # noqa: E402
+from benchmark import compose, encoded, ground_truth  # noqa: E402
+from eval_checkpoint import log_arguments, logs  # noqa: E402
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
 from cnnslam.nn.models import TranslationModel  # noqa: E402
@@ -104,12 +104,8 @@ ORACLES = (
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("checkpoint")
-    ap.add_argument("--sequences", nargs="+", default=list(TEST_SEQUENCES))
-    ap.add_argument("--data", nargs="+", default=[str(ROOT / "data" / "sim")])
-    ap.add_argument("--cache-dir", nargs="+", default=[str(ROOT / "data" / "cache")])
+    log_arguments(ap)
     ap.add_argument("--strides", type=int, default=1, metavar="K", help="response for k = 1..K")
-    ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     if args.strides < 1:
         raise SystemExit(f"--strides: at least 1, found {args.strides}")

@@ -92,13 +92,18 @@ def eval_rotation(args, rows, w: int) -> None:
           f"({p.num_segments} segments)")  # fmt: skip
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def log_arguments(ap: argparse.ArgumentParser) -> None:
+    """The checkpoint and the logs to score it on (read by `logs`), and the CPU threads."""
     ap.add_argument("checkpoint")
     ap.add_argument("--sequences", nargs="+", default=list(TEST_SEQUENCES))
     ap.add_argument("--data", nargs="+", default=[str(ROOT / "data" / "sim")])
     ap.add_argument("--cache-dir", nargs="+", default=[str(ROOT / "data" / "cache")])
     ap.add_argument("--threads", type=int, default=2)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    log_arguments(ap)
     ap.add_argument("--mirror", action="store_true", help="average with the mirror image")
     ap.add_argument(
         "--world-scale", type=float, default=1.0, metavar="S",
