@@ -29,6 +29,7 @@ from benchmark import compose, encoded, ground_truth  # noqa: E402
 from eval_checkpoint import log_arguments, logs  # noqa: E402
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
+from cnnslam.geometry import step_motions  # noqa: E402
 from cnnslam.nn.models import TranslationModel  # noqa: E402
 
 STEP_BINS_M = (0.0, 0.3, 0.6, 0.9, 1.2, 1.5, 2.0, 2.5, 3.5)
@@ -111,18 +112,18 @@ def main() -> None:
         raise SystemExit(f"--strides: at least 1, found {args.strides}")
     model = TranslationModel.load(args.checkpoint, threads=args.threads)
     rows, w = logs(args)
-    per_log = []  # (label, gt poses, {k: estimates (F, 3)})
+    per_log = []  # (label, gt poses, {k: estimates (F, 3)}, true steps (F - 1, 4, 4))
     for label, log, cache in rows:
         gt = ground_truth(log, None)
         images = encoded(log, model, cache, len(gt))
         est = {k: strided(model, images, k) for k in range(1, args.strides + 1)}
-        per_log.append((label, gt, est))
+        per_log.append((label, gt, est, step_motions(gt)[1:]))
         print(f"  {label}: {len(gt)} scans", file=sys.stderr, flush=True)
 
     print("response (estimate along the true step / true length) by true step (m):")
     for k in range(1, args.strides + 1):
-        true = np.concatenate([np.linalg.inv(g[:-k]) @ g[k:] for _, g, _ in per_log])[:, :3, 3]
-        est = np.concatenate([e[k][k:] for _, _, e in per_log])
+        true = np.concatenate([np.linalg.inv(g[:-k]) @ g[k:] for _, g, _, _ in per_log])[:, :3, 3]
+        est = np.concatenate([e[k][k:] for _, _, e, _ in per_log])
         bins = [b for b in response(true, est) if b[2] >= MIN_BIN]
         cells = [f"{lo:.1f}-{hi:.1f} {r:.3f} ({n})" for lo, hi, n, r in bins]
         print(f"  k = {k}: " + ", ".join(cells))
@@ -130,8 +131,7 @@ def main() -> None:
     print(f"\n{'oracle':<28} pooled  " + " ".join(f"{r[0]:>{w}}" for r in rows))
     for name, fix in ORACLES:
         results = []
-        for _, gt, est in per_log:
-            rel = np.linalg.inv(gt[:-1]) @ gt[1:]
+        for _, gt, est, rel in per_log:
             t = fix(est[1][1:], rel[:, :3, 3])
             results.append(kitti_odometry_error(gt, compose(t, rel[:, :3, :3])))
         cells = " ".join(f"{k.t_err_pct:>{w}.2f}" for k in results)

@@ -489,7 +489,9 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         )
     if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
         raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
-    if cfg.optim.distance_weight_m > 0 and "t" not in getattr(net.config, "kind", ""):
+    if cfg.optim.distance_weight_m > 0 and (
+        isinstance(net, Comparator) or net.config.kind not in ("t", "Rt")
+    ):
         raise ConfigError("optim.distance_weight_m needs a network with a translation output")
     if isinstance(net, Comparator):
         a, d, axis = net.config.angles_rad(), cfg.data, net.config.axis
