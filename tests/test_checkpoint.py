@@ -163,10 +163,43 @@ def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_c
 
 def _export(src, dst, *flags):
     """tools/export_model.py SRC DST FLAGS in a fresh interpreter."""
+    return _tool("export_model.py", src, dst, *flags)
+
+
+def test_average_tool_writes_the_weighted_mean_and_refuses_other_architectures(tmp_path):
+    """tools/average_weights.py A B --weights 1 3: every float tensor 0.25 A + 0.75 B (BatchNorm
+    step counts A's), the sources in the meta; a file of another network or bad weights fail."""
+    a, b = _net(n_previous=1, batch_norm=True), _net(n_previous=1, batch_norm=True)
+    torch.manual_seed(5)
+    for p in b.parameters():
+        p.data.add_(torch.randn_like(p))
+    b.state_dict()[next(k for k in b.state_dict() if k.endswith("num_batches_tracked"))].fill_(7)
+    pa, pb, out = tmp_path / "a.pt", tmp_path / "b.pt", tmp_path / "soup.pt"
+    save_checkpoint(pa, a, ENC, {"epoch": 1})
+    save_checkpoint(pb, b, ENC, {"epoch": 2})
+    done = _tool("average_weights.py", pa, pb, "-o", out, "--weights", "1", "3")
+    assert done.returncode == 0, done.stderr
+    soup, ckpt = load_network(out)
+    sa, sb = a.state_dict(), b.state_dict()
+    for k, v in soup.state_dict().items():
+        want = 0.25 * sa[k] + 0.75 * sb[k] if v.is_floating_point() else sa[k]
+        torch.testing.assert_close(v, want, rtol=1e-6, atol=1e-6)
+    assert ckpt.meta["weights"] == [1.0, 3.0] and ckpt.meta["averaged_from"] == [str(pa), str(pb)]
+    other = tmp_path / "n2.pt"
+    save_checkpoint(other, _net(n_previous=2, batch_norm=True), ENC, {})
+    done = _tool("average_weights.py", pa, other, "-o", tmp_path / "x.pt")
+    assert done.returncode != 0 and "another architecture" in done.stderr
+    done = _tool("average_weights.py", pa, pb, "-o", tmp_path / "x.pt", "--weights", "1", "-1")
+    assert done.returncode != 0 and "non-negative" in done.stderr
+    assert not (tmp_path / "x.pt").exists()
+
+
+def _tool(name, *args):
+    """tools/NAME ARGS in a fresh interpreter."""
     import subprocess
     import sys
     from pathlib import Path
 
-    tool = Path(__file__).resolve().parents[1] / "tools" / "export_model.py"
-    cmd = [sys.executable, str(tool), str(src), str(dst), *flags]
+    tool = Path(__file__).resolve().parents[1] / "tools" / name
+    cmd = [sys.executable, str(tool), *map(str, args)]
     return subprocess.run(cmd, capture_output=True, text=True)
