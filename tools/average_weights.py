@@ -5,12 +5,12 @@
         runs/finetune-t-n2-deep2-dist3/ema.pt -o runs/soup.pt --weights 0.5 0.5 [--half]
 
 A fine-tune of a network stays in the basin of the loss it started in, so the mean of the two
-weight sets is a network of its own that can err less than either (an average of outputs
-costs a forward per network; this one costs one; for session 22's fine-tune it did not, see
-cnnslam/weights/README.md). The weights are normalised to sum to 1;
-integer buffers (BatchNorm's step counts) are the first file's. The output keeps the first
-file's encoder and metadata and records the sources and weights; --half stores float16 as
-tools/export_model.py does, --recipe names the config recorded in the metadata.
+weight sets is a network of its own that can err less than either (an average of outputs costs
+a forward per network; this one costs one; for session 22's fine-tune it did not, see
+cnnslam/weights/README.md). The weights are normalised to sum to 1; integer buffers
+(BatchNorm's step counts) are the first file's. The output keeps the first file's encoder and
+metadata and records the sources and weights; --half stores float16 as tools/export_model.py
+does, --recipe names the config recorded in the metadata.
 """
 
 from __future__ import annotations
