@@ -578,6 +578,27 @@ def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path
         load_train_config({"optim": {"ema_decay": 1.0}})
 
 
+def test_kept_epochs_are_the_average_after_each_epoch(tmp_path):
+    from cnnslam.nn.checkpoint import load_checkpoint
+
+    optim = {"epochs": 2, "max_steps_per_epoch": 2, "loss": "mse", "ema_decay": 0.5}
+    train(_cfg(tmp_path, optim=optim, output={"keep_epochs": True}))
+    run = tmp_path / "run"
+    assert sorted(p.name for p in run.glob("*-e*.pt")) == ["ema-e1.pt", "ema-e2.pt"]
+    kept = {n: load_checkpoint(run / f"ema-e{n}.pt") for n in (1, 2)}
+    assert [kept[n].meta["epoch"] for n in (1, 2)] == [1, 2]
+    final = load_checkpoint(run / "ema.pt").state_dict
+    for k, v in kept[2].state_dict.items():
+        torch.testing.assert_close(v, final[k], atol=0, rtol=0)
+    assert any(not torch.equal(v, final[k]) for k, v in kept[1].state_dict.items())
+    # Without the average, the weights themselves.
+    train(_cfg(tmp_path / "plain", optim={**optim, "ema_decay": 0.0}, output={"keep_epochs": True}))
+    assert sorted(p.name for p in (tmp_path / "plain" / "run").glob("*-e*.pt")) == [
+        "last-e1.pt",
+        "last-e2.pt",
+    ]
+
+
 def test_drift_windows_are_runs_of_consecutive_samples_with_one_augmentation():
     enc = Encoder(16)
     seq = datasets.synthetic_sequence(10, enc, seed=5)

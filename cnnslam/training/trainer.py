@@ -3,7 +3,8 @@
 
 Per epoch: a CSV row of losses and validation errors, checkpoints last.pt and best.pt (weights,
 network config, encoder settings, metadata), with optim.ema_decay also ema.pt (the moving average
-of the weights); `resume: true` continues from last.pt (and ema.pt). Only rank 0 writes files.
+of the weights), and with output.keep_epochs a copy per epoch (ema-eN.pt); `resume: true`
+continues from last.pt (and ema.pt). Only rank 0 writes files.
 The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
 """
 
@@ -164,6 +165,7 @@ class OutputSection(_Section):
     dir: str = "runs/train"
     resume: bool = False
     progress: bool = False  # tqdm bar on rank 0
+    keep_epochs: bool = False  # also ema-eN.pt (last-eN.pt without an average) after epoch N
 
 
 class TrainConfig(_Section):
@@ -753,6 +755,10 @@ def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: boo
     if ema is not None:
         meta = {**meta, "ema_decay": cfg.optim.ema_decay}
         save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
+    if cfg.output.keep_epochs:
+        # Each epoch's network kept, to compare on test logs after the run.
+        name, kept = ("ema", ema.module) if ema is not None else ("last", net)
+        save_checkpoint(out / f"{name}-e{row['epoch']}.pt", kept, enc.settings.to_dict(), meta)
     keys = list(dict.fromkeys(k for h in history for k in h))
     with atomic_write(out / "losses.csv") as f:
         w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")

@@ -40,6 +40,7 @@ output:
   dir: runs/train-t
   resume: false
   progress: true
+  keep_epochs: false  # true: also ema-eN.pt (last-eN.pt) after each epoch N, to compare later
 seed: 0
 threads: 2
 device: cpu
