@@ -55,6 +55,7 @@ output:
   dir: runs/finetune-t-n2-deep2-dist-mid2-7sets
   resume: true       # a run stopped by a session's end goes on from last.pt
   progress: false
+  keep_epochs: true  # ema-eN.pt after each epoch
 seed: 47
 init_from: runs/cnn-t-n2-deep2-mid2-init.pt
 threads: 2
