@@ -8,7 +8,16 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
 
-from error_anatomy import exact_axes, exact_in_range, response, scale_per_run, strided  # noqa: E402
+from error_anatomy import (  # noqa: E402
+    exact_axes,
+    exact_in_range,
+    response,
+    scale_per_run,
+    strided,
+    turn_removed,
+)
+
+from cnnslam.geometry import rot_y, rot_z  # noqa: E402
 
 
 class Differencer:
@@ -54,3 +63,23 @@ def test_oracles_take_away_one_kind_of_error():
     got = exact_axes(est, true, [1, 2])
     np.testing.assert_allclose(got[:, 0], est[:, 0])
     np.testing.assert_allclose(got[:, 1:], true[:, 1:])
+
+
+def test_turn_oracle_takes_away_the_error_linear_in_the_pitch_rate_only():
+    rng = np.random.default_rng(0)
+    pitch = rng.uniform(-0.01, 0.01, 50)
+    yaw = rng.uniform(-0.02, 0.02, 50)
+    rot = np.array([rot_y(p) @ rot_z(y) for p, y in zip(pitch, yaw, strict=True)])
+    true = np.column_stack([rng.uniform(0.5, 1.5, 50), rng.normal(0, 0.05, 50), np.zeros(50)])
+    u = true / np.linalg.norm(true, axis=1)[:, None]
+    linear = (1.5 * yaw - 4.0 * pitch)[:, None] * u  # wrong in proportion to the turn
+    np.testing.assert_allclose(turn_removed(true + linear, true, rot), true, atol=1e-6)
+    # An error across the step, a constant (the log's scale), or one the turn does not explain,
+    # stays.
+    side = np.column_stack([-u[:, 1], u[:, 0], np.zeros(50)]) * 0.03
+    np.testing.assert_allclose(turn_removed(true + side, true, rot), true + side, atol=1e-9)
+    bias = turn_removed(true + 0.05 * u, true, rot) - true
+    assert np.linalg.norm(bias) > 0.9 * np.linalg.norm(0.05 * u)
+    noise = rng.normal(0, 0.05, 50)[:, None] * u
+    left = turn_removed(true + noise, true, rot) - true
+    assert np.linalg.norm(left) > 0.8 * np.linalg.norm(noise)

@@ -11,8 +11,9 @@ On every log the CNN-t protocol (true rotations, T_n = T_{n-1} [R_gt | t_cnn]), 
   geometry answers 1 in every bin and at every stride.
 - oracles: the pooled KITTI error with one kind of error taken away by the ground truth: each
   log's scale, the scale of each run of W frames, the steps of a range of lengths made exact,
-  the forward or the sideways and vertical parts made exact. What an oracle leaves is the least
-  any correction of that kind can reach.
+  the forward or the sideways and vertical parts made exact, the part of the error along the
+  step that is linear in the true turn (roll, pitch and yaw rates) taken away. What an oracle
+  leaves is the least any correction of that kind can reach.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from benchmark import compose, encoded, ground_truth  # noqa: E402
 from eval_checkpoint import log_arguments, logs  # noqa: E402
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.geometry import step_motions  # noqa: E402
+from cnnslam.geometry import so3_log, step_motions  # noqa: E402
 from cnnslam.nn.models import TranslationModel  # noqa: E402
 
 STEP_BINS_M = (0.0, 0.3, 0.6, 0.9, 1.2, 1.5, 2.0, 2.5, 3.5)
@@ -87,18 +88,32 @@ def exact_axes(est: np.ndarray, true: np.ndarray, axes) -> np.ndarray:
     return out
 
 
+def turn_removed(est: np.ndarray, true: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    """The estimates less the least-squares fit of their error along the true step on the true
+    turn (its rotation vector; rot (F, 3, 3)), without a constant, which the log's scale holds:
+    what an input of the turn, as the IMU gives it, could correct at best if the network used it
+    linearly (a step read long or short in proportion to the pitch or yaw rate)."""
+    s = np.linalg.norm(true, axis=1)
+    u = true / np.maximum(s, 1e-9)[:, None]
+    along = ((est - true) * u).sum(axis=1)
+    X = np.array([so3_log(R) for R in rot])
+    coef, *_ = np.linalg.lstsq(X, along, rcond=None)
+    return est - (X @ coef)[:, None] * u
+
+
 ORACLES = (
     [
-        ("as estimated", lambda e, t: e),
-        ("each log's scale", lambda e, t: scale_per_run(e, t, len(e))),
+        ("as estimated", lambda e, t, r: e),
+        ("each log's scale", lambda e, t, r: scale_per_run(e, t, len(e))),
     ]
-    + [(f"scale of each {w} frames", lambda e, t, w=w: scale_per_run(e, t, w)) for w in RUNS]
+    + [(f"scale of each {w} frames", lambda e, t, r, w=w: scale_per_run(e, t, w)) for w in RUNS]
     + [
-        ("steps under 0.6 m exact", lambda e, t: exact_in_range(e, t, 0.0, 0.6)),
-        ("steps of 0.6-1.2 m exact", lambda e, t: exact_in_range(e, t, 0.6, 1.2)),
-        ("steps over 1.2 m exact", lambda e, t: exact_in_range(e, t, 1.2, np.inf)),
-        ("forward exact", lambda e, t: exact_axes(e, t, [0])),
-        ("sideways and up exact", lambda e, t: exact_axes(e, t, [1, 2])),
+        ("steps under 0.6 m exact", lambda e, t, r: exact_in_range(e, t, 0.0, 0.6)),
+        ("steps of 0.6-1.2 m exact", lambda e, t, r: exact_in_range(e, t, 0.6, 1.2)),
+        ("steps over 1.2 m exact", lambda e, t, r: exact_in_range(e, t, 1.2, np.inf)),
+        ("forward exact", lambda e, t, r: exact_axes(e, t, [0])),
+        ("sideways and up exact", lambda e, t, r: exact_axes(e, t, [1, 2])),
+        ("linear in the turn removed", turn_removed),
     ]
 )
 
@@ -132,7 +147,7 @@ def main() -> None:
     for name, fix in ORACLES:
         results = []
         for _, gt, est, rel in per_log:
-            t = fix(est[1][1:], rel[:, :3, 3])
+            t = fix(est[1][1:], rel[:, :3, 3], rel[:, :3, :3])
             results.append(kitti_odometry_error(gt, compose(t, rel[:, :3, :3])))
         cells = " ".join(f"{k.t_err_pct:>{w}.2f}" for k in results)
         print(f"{name:<28} {kitti_pooled(results).t_err_pct:>6.2f}  {cells}")
