@@ -10,6 +10,10 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_dist_mid2.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-dist-mid2/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Not run yet (sessions 23-25 lost or spent their time rebuilding data): it needs all fourteen
+# sets (the seven older ones, about 85 min on two lanes, then the seven newest, about 80 min).
+# On the seven newest alone both together read 1.40-1.42 % after epochs 6-8 and 1.53 % at the
+# end (finetune_t_n2_deep2_dist_mid2_7sets.yaml): judge this run on its ema-eN.pt too.
 network:
   kind: t
   n_previous: 2

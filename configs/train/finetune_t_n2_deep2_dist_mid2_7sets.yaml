@@ -10,6 +10,12 @@
 #   cnnslam train configs/train/finetune_t_n2_deep2_dist_mid2_7sets.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-dist-mid2-7sets/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Ran in session 25 (60,914 samples, 9 epochs of 200-370 s, 37 min on 2 threads): the six logs
+# after epochs 1-9 (ema-eN.pt) 2.25 1.63 1.62 1.50 1.47 1.42 1.40 1.40 1.53 %; moving-average
+# validation 0.0624 0.0604 0.0596 0.0585 0.0585 0.0591 0.0595 0.0590 0.0596 m. Epochs 6-8 read
+# 1.40-1.42 against the loss per metre's 1.49 (epoch 4) and 1.53 (end) alone: the two gains
+# partly add, but one epoch moves the figure by up to 0.13 point, as much as the gap between
+# the stages, so each is best judged over several epochs. Not shipped (above 1.37 %).
 network:
   kind: t
   n_previous: 2
