@@ -15,7 +15,8 @@
 # validation 0.0624 0.0604 0.0596 0.0585 0.0585 0.0591 0.0595 0.0590 0.0596 m. Epochs 6-8 read
 # 1.40-1.42 against the loss per metre's 1.49 (epoch 4) and 1.53 (end) alone: the two gains
 # partly add, but one epoch moves the figure by up to 0.13 point, as much as the gap between
-# the stages, so each is best judged over several epochs. Not shipped (above 1.37 %).
+# the stages, so each is best judged over several epochs (the mean of the weights after epochs
+# 6-9, tools/average_weights.py: 1.42 %). Not shipped (above 1.37 %).
 network:
   kind: t
   n_previous: 2
