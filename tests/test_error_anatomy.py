@@ -65,7 +65,7 @@ def test_oracles_take_away_one_kind_of_error():
     np.testing.assert_allclose(got[:, 1:], true[:, 1:])
 
 
-def test_turn_oracle_takes_away_the_error_linear_in_the_pitch_rate_only():
+def test_turn_oracle_takes_away_only_the_error_linear_in_the_turn():
     rng = np.random.default_rng(0)
     pitch = rng.uniform(-0.01, 0.01, 50)
     yaw = rng.uniform(-0.02, 0.02, 50)
