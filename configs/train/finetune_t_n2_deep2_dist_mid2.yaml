@@ -5,15 +5,16 @@
 # network.mid_convs 2) at 1.52 %, against 1.72 % for their control
 # (finetune_t_n2_deep2_7sets.yaml); half the data costs a third of a point, so both go on the
 # fourteen sets the shipped model was trained on, with its schedule and budget. In order:
-#   python tools/export_model.py cnnslam/weights/cnn_t.pt runs/cnn-t-n2-deep2-mid2-init.pt \
+#   git show e33c6ea:cnnslam/weights/cnn_t.pt > runs/cnn-t-n2-e33c6ea.pt   # the model before
+#   python tools/export_model.py runs/cnn-t-n2-e33c6ea.pt runs/cnn-t-n2-deep2-mid2-init.pt \
 #       --mid-convs 2
 #   cnnslam train configs/train/finetune_t_n2_deep2_dist_mid2.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-dist-mid2/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
-# Not run yet (sessions 23-25 lost or spent their time rebuilding data): it needs all fourteen
-# sets (the seven older ones, about 85 min on two lanes, then the seven newest, about 80 min).
-# On the seven newest alone both together read 1.40-1.42 % after epochs 6-8 and 1.53 % at the
-# end (finetune_t_n2_deep2_dist_mid2_7sets.yaml): judge this run on its ema-eN.pt too.
+# Run in session 26 (43 min; the seven older sets rebuilt first, 60 min on two lanes) and
+# shipped: the six 1000-scan logs after epochs 3-10 read 1.43 1.35 1.33 1.42 1.37 1.31 1.29
+# 1.29 %, the float16 export 1.30 % (long 1.10 / 1.50 / 0.89, fresh 1.20 / 1.32 / 1.84) against
+# 1.37 % for finetune_t_n2_deep2.yaml; the 300-scan logs 1.68 % against 1.72.
 network:
   kind: t
   n_previous: 2

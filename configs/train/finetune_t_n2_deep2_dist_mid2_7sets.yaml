@@ -5,7 +5,8 @@
 # against 1.72 % for their control (finetune_t_n2_deep2_7sets.yaml). This run has both, on the
 # same sets and schedule, so the four compare; whether they add decides the stage on all
 # fourteen sets (finetune_t_n2_deep2_dist_mid2.yaml). In order:
-#   python tools/export_model.py cnnslam/weights/cnn_t.pt runs/cnn-t-n2-deep2-mid2-init.pt \
+#   git show e33c6ea:cnnslam/weights/cnn_t.pt > runs/cnn-t-n2-e33c6ea.pt   # the model before
+#   python tools/export_model.py runs/cnn-t-n2-e33c6ea.pt runs/cnn-t-n2-deep2-mid2-init.pt \
 #       --mid-convs 2
 #   cnnslam train configs/train/finetune_t_n2_deep2_dist_mid2_7sets.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-dist-mid2-7sets/ema.pt --data data/sim-long \

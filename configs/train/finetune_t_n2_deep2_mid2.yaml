@@ -6,7 +6,8 @@
 # 16 x 90 x 32 (network.mid_convs), each the identity at the start, from the shipped model.
 # The seven newest sets (extra6-extra12), the ones a fresh checkout rebuilds in about
 # an hour on 2 cores; the shipped model has been trained on them and six more. In order:
-#   python tools/export_model.py cnnslam/weights/cnn_t.pt runs/cnn-t-n2-deep2-mid2-init.pt \
+#   git show e33c6ea:cnnslam/weights/cnn_t.pt > runs/cnn-t-n2-e33c6ea.pt   # the model before
+#   python tools/export_model.py runs/cnn-t-n2-e33c6ea.pt runs/cnn-t-n2-deep2-mid2-init.pt \
 #       --mid-convs 2
 #   cnnslam train configs/train/finetune_t_n2_deep2_mid2.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-deep2-mid2/ema.pt --data data/sim-long \
