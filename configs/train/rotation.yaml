@@ -1,6 +1,7 @@
 # CNN-R (paper Sec. III-B): rotation of frame n in frame n-1 regressed as a rotation vector
 # (learned in degrees), for logs without an IMU. Same drives and test logs as default.yaml; the
 # CNN part starts from the shipped CNN-t's (the same convolutions read both motions).
+#   git show eda0beb:cnnslam/weights/cnn_t.pt > runs/cnn-t-eda0beb.pt   # the N = 1 CNN-t of then
 #   cnnslam train configs/train/rotation.yaml
 #   python tools/export_model.py runs/train-r/last.pt cnnslam/weights/cnn_r.pt --half
 network:
@@ -34,6 +35,6 @@ output:
   dir: runs/train-r
   progress: true
 seed: 0
-init_cnn_from: cnnslam/weights/cnn_t.pt
+init_cnn_from: runs/cnn-t-eda0beb.pt
 threads: 2
 device: cpu

@@ -4,8 +4,9 @@
 # a fresh fully connected head, then trains for the same wall time on the same drives; N is set
 # per run by tools/train_table1.py (runs/table1[-R|-Rt]-nN/). A CPU budget, far below the paper's.
 #   .venv/bin/python tools/train_table1.py --minutes 2 --kind t R Rt
-# The report of 2026-12-16 ran it with the N = 1 CNN-t of commit 55ba67d as cnn_t.pt
-# (git show 55ba67d:cnnslam/weights/cnn_t.pt); the shipped model is now N = 2.
+# The report of 2026-12-16 ran it with the N = 1 CNN-t of commit 55ba67d; the shipped model
+# is now N = 2 and deeper, so first:
+#   git show 55ba67d:cnnslam/weights/cnn_t.pt > runs/cnn-t-55ba67d.pt
 network:
   kind: t
   n_previous: 1        # set per run
@@ -34,7 +35,7 @@ optim:
   mse_warmup_epochs: 1
   bn_batches: 30
   max_val_samples: 300
-init_cnn_from: cnnslam/weights/cnn_t.pt
+init_cnn_from: runs/cnn-t-55ba67d.pt
 output:
   dir: runs/table1      # + -nN
   progress: false
