@@ -302,6 +302,16 @@ def test_turns_style_drives_slow_sharp_junction_turns():
         simulate_log("/nonexistent/x.mcap", trajectory=KITTI_POSES, drive_style="turns")
 
 
+def test_fast_style_drives_main_road_speeds_from_the_first_sweep():
+    fast = [_steps(car_trajectory(7.0, s, style="fast"), 6.0)[0] for s in range(12)]
+    speed = np.concatenate(fast)
+    # 13-24 m/s targets, moving from the start and never stopping: 1.3-2.4 m a 10 Hz sweep.
+    assert speed.min() > 1.1 and speed.max() < 2.45
+    assert np.mean(speed > 1.8) > 0.3
+    cruise = np.concatenate([_steps(car_trajectory(7.0, s), 6.0)[0] for s in range(12)])
+    assert cruise.min() < 0.05  # the cruising drive starts at rest
+
+
 def test_convoy_cars_keep_pace_with_the_sensor_and_leave_the_other_traffic_alone(tmp_path):
     from cnnslam.lidar.encoding import Encoder
     from cnnslam.simulation.log import simulate_encoded

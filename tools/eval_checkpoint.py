@@ -19,6 +19,8 @@ by S about the sensor (encoding.scaled_world: heights and depths times S), so th
 S times the logged one; the estimates are divided by S before scoring. A network that reads the
 motion from the geometry keeps the path ratio at 1; one that reads it from what the scene looks
 like (its prior) moves it towards 1 / S.
+--by-speed: CNN-t's path ratio (summed predicted / true step length) per bin of the true step
+length over all the logs, a reading of its speed response (configs/dataset/test_speed.yaml).
 """
 
 from __future__ import annotations
@@ -76,6 +78,21 @@ class ScaledWorld:
         return None if out is None else (out[0] / self.scale, out[1] / self.scale**2)
 
 
+SPEED_BINS_M = (0.0, 0.5, 1.0, 1.5, 1.8, 2.1, 2.5)
+
+
+def speed_table(d_gt: np.ndarray, d_est: np.ndarray, edges=SPEED_BINS_M) -> list[str]:
+    """Rows of the path ratio per bin of the true step length (m a sweep); empty bins left out."""
+    rows = [f"{'step m':>11} {'steps':>6} {'ratio':>7}"]
+    top = np.append(np.asarray(edges[1:], float), np.inf)
+    for lo, hi in zip(edges, top, strict=True):
+        m = (d_gt >= lo) & (d_gt < hi)
+        if m.any():
+            label = f"{lo:.1f}-{hi:.1f}" if np.isfinite(hi) else f">= {lo:.1f}"
+            rows.append(f"{label:>11} {int(m.sum()):>6} {d_est[m].sum() / d_gt[m].sum():>7.4f}")
+    return rows
+
+
 def eval_rotation(args, rows, w: int) -> None:
     model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
@@ -109,6 +126,10 @@ def main() -> None:
         "--world-scale", type=float, default=1.0, metavar="S",
         help="CNN-t: the frames of a world S times as large, estimates divided by S",
     )  # fmt: skip
+    ap.add_argument(
+        "--by-speed", action="store_true",
+        help="CNN-t: the path ratio per bin of the true step length, over all the logs",
+    )  # fmt: skip
     args = ap.parse_args()
     if args.world_scale <= 0:
         raise SystemExit(f"--world-scale: a positive factor, found {args.world_scale}")
@@ -121,7 +142,7 @@ def main() -> None:
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     if args.world_scale != 1.0:
         model = ScaledWorld(model, args.world_scale)
-    results = []
+    results, steps = [], []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
     widths = (w, 6, 8, 7, 9, 11, 22, 6)
     print(" ".join(f"{h:>{n}}" for h, n in zip(head, widths, strict=True)))
@@ -134,6 +155,7 @@ def main() -> None:
         step_est = np.linalg.inv(est[:-1]) @ est[1:]
         d_gt = np.linalg.norm(step_gt[:, :3, 3], axis=1)
         d_est = np.linalg.norm(step_est[:, :3, 3], axis=1)
+        steps.append((d_gt, d_est))
         diff = step_est[:, :3, 3] - step_gt[:, :3, 3]
         frame = np.linalg.norm(diff, axis=1).mean()
         bias = " ".join(f"{b:+.3f}" for b in diff.mean(axis=0))  # a scene's systematic error
@@ -147,6 +169,8 @@ def main() -> None:
     p = kitti_pooled(results)
     print(f"pooled t_err {p.t_err_pct:.2f} %  r_err {p.r_err_deg_100m:.3f} deg/100m "
           f"({p.num_segments} segments)")  # fmt: skip
+    if args.by_speed:
+        print("\n".join(speed_table(*(np.concatenate(a) for a in zip(*steps, strict=True)))))
 
 
 if __name__ == "__main__":

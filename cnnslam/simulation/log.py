@@ -142,9 +142,10 @@ def simulate_log(
 
     start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
     random roll and pitch of up to this many degrees (seeded); drive_style: the random drive's
-    kind (motion.car_trajectory: "drive" or "turns"); climb_mps: the drive rises at a steady rate of
-    up to this many m/s (seeded; the world's road follows it where the car moves); convoy: this
-    many more cars keep pace with the sensor, ahead, behind or beside it (world.Traffic).
+    kind (motion.car_trajectory: "drive", "turns" or "fast"); climb_mps: the drive rises at a
+    steady rate of up to this many m/s (seeded; the world's road follows it where the car
+    moves); convoy: this many more cars keep pace with the sensor, ahead, behind or beside it
+    (world.Traffic).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,

@@ -217,7 +217,7 @@ def _smooth_profile(
     return out
 
 
-DRIVE_STYLES = ("drive", "turns")
+DRIVE_STYLES = ("drive", "turns", "fast")
 
 
 def car_trajectory(
@@ -233,29 +233,36 @@ def car_trajectory(
     ~4 deg a sweep at 10 Hz). The cruising drive keeps radii >= 20 m, so slow sharp turns
     otherwise come only from the few junctions of the KITTI pieces, too few places to learn
     them from rather than remember.
+
+    style "fast": main-road driving at 13-24 m/s (1.3-2.4 m a sweep), already moving and never
+    stopping, speeding up and slowing down between targets. The cruising drive and the KITTI
+    pieces hold few sweeps above 1.8 m, and the CNN-t read the demo's 16-19 m/s steps short.
     """
     if not seconds > 0:
         raise SimulationError(f"--seconds must be > 0, got {seconds}")
     if style not in DRIVE_STYLES:
         raise SimulationError(f"drive style must be one of {DRIVE_STYLES}, got {style!r}")
-    turns = style == "turns"
+    turns, fast = style == "turns", style == "fast"
     rng = np.random.default_rng(seed)
     dt = 0.01
     n = int(np.ceil((seconds + 1.0) / dt)) + 1
 
     def speed_piece(r):
+        if fast:
+            return r.uniform(3.0, 8.0), r.uniform(13.0, min(24.0, max_speed_mps))
         if r.random() < 0.12:
             return r.uniform(2.0, 6.0), 0.0  # a stop: traffic light
         if turns:
             return r.uniform(2.0, 6.0), r.uniform(1.5, 6.0)
         return r.uniform(5.0, 15.0), r.uniform(6.0, max_speed_mps)
 
-    # Stand still the first second: IMU at rest, a static first scan. Junction manoeuvres are
-    # short pieces of a drive: they start moving.
-    rest = 0 if turns else int(1.0 / dt)
+    # Stand still the first second: IMU at rest, a static first scan. Junction manoeuvres and
+    # main-road stretches are short pieces of a drive: they start moving.
+    moving = turns or fast
+    rest = 0 if moving else int(1.0 / dt)
     speed = np.zeros(n)
     speed[rest:] = _smooth_profile(
-        rng, n - rest, dt, speed_piece, 1.5, 2.5, 0.0, max_speed_mps, start_on_target=turns
+        rng, n - rest, dt, speed_piece, 1.5, 2.5, 0.0, max_speed_mps, start_on_target=moving
     )
 
     def curv_piece(r):
