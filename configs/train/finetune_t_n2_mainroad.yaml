@@ -8,6 +8,14 @@
 #   cnnslam train configs/train/finetune_t_n2_mainroad.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-mainroad/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+#   tools/eval_checkpoint.py runs/finetune-t-n2-mainroad/ema.pt --data data/sim-speed \
+#       --cache-dir data/cache-speed --sequences s1 s2 s3 demo --by-speed
+# Run in session 27 (41 min) and not shipped: the six logs after epochs 4/6/8/9/10 read
+# 1.46/1.39/1.40/1.37/1.38 % against 1.30 for the shipped model. The speed logs' steps of
+# 1.5-2.1 m went from 0.98/0.97 of the true to 1.035/1.04 and every log moved alike (s1
+# 1.02 -> 1.10, s2 0.94 -> 1.00, the demo 0.80 -> 0.87 at 1.8-2.1 m): the new drives shift the
+# network's speed prior rather than fill a hole. One speed reads 0.80-1.02 across the logs: the
+# demo's short last 2 s are its scene more than its speed.
 network:
   kind: t
   n_previous: 2
