@@ -8,6 +8,10 @@
 #   cnnslam train configs/train/finetune_t_n2_scale135_14.yaml   # this
 #   tools/eval_checkpoint.py runs/finetune-t-n2-scale135-14/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run in session 27 (42 min): the six logs after epochs 6/8/9/10 read 1.55/1.36/1.31/1.32 %
+# (long 1.24 / 1.67 / 0.98, fresh 1.33 / 1.26 / 1.39) against 1.28/1.28/1.29 for its control;
+# test_speed.yaml's logs 4.47 % (control 4.53), 0.973 at 1.8-2.1 m. Not shipped: on fourteen
+# sets the wider scales neither lower the error nor change the speed reading.
 network:
   kind: t
   n_previous: 2
