@@ -45,8 +45,9 @@ def test_world_scale_keeps_a_geometric_reading_and_shrinks_a_remembered_one():
 def test_speed_table_gives_the_path_ratio_of_each_bin_of_true_step_length():
     from eval_checkpoint import speed_table
 
-    d_gt = np.array([0.2, 0.4, 1.6, 1.7, 3.0])
-    d_est = np.array([0.2, 0.2, 1.2, 1.35, 3.3])
+    along_x = np.array([[1.0, 0.0, 0.0]])
+    d_gt = np.array([0.2, 0.4, 1.6, 1.7, 3.0])[:, None] * along_x
+    d_est = np.array([0.2, 0.2, 1.2, 1.35, 3.3])[:, None] * along_x
     rows = speed_table(d_gt, d_est)
     # 0-0.5: 0.4 of 0.6; 1.5-1.8: 2.55 of 3.3; over 2.5: 3.3 of 3.0; the empty bins left out.
     assert [r.split() for r in rows[1:]] == [

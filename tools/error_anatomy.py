@@ -27,13 +27,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from benchmark import compose, encoded, ground_truth  # noqa: E402
-from eval_checkpoint import log_arguments, logs  # noqa: E402
+from eval_checkpoint import log_arguments, logs, response  # noqa: E402
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
 from cnnslam.geometry import so3_log, step_motions  # noqa: E402
 from cnnslam.nn.models import TranslationModel  # noqa: E402
 
-STEP_BINS_M = (0.0, 0.3, 0.6, 0.9, 1.2, 1.5, 2.0, 2.5, 3.5)
 RUNS = (400, 200, 100, 50)  # frames per run of the run-scale oracle
 MIN_BIN = 20  # fewer frames in a bin: not printed
 
@@ -49,21 +48,6 @@ def strided(model, images, k: int) -> np.ndarray:
             if pred is not None:
                 out[i] = pred[0]
     return out
-
-
-def response(true: np.ndarray, est: np.ndarray, bins=STEP_BINS_M) -> list[tuple]:
-    """(lo, hi, frames, ratio) per bin of the true step length: the estimates' length along the
-    true steps over the true length; frames with no estimate (NaN) are left out."""
-    ok = np.isfinite(est).all(axis=1)
-    true, est = true[ok], est[ok]
-    s = np.linalg.norm(true, axis=1)
-    along = (est * true).sum(axis=1) / np.maximum(s, 1e-9)
-    rows = []
-    for lo, hi in zip(bins[:-1], bins[1:], strict=True):
-        m = (s >= lo) & (s < hi)
-        if m.any():
-            rows.append((lo, hi, int(m.sum()), float(along[m].sum() / s[m].sum())))
-    return rows
 
 
 def scale_per_run(est: np.ndarray, true: np.ndarray, run: int) -> np.ndarray:

@@ -19,8 +19,9 @@ by S about the sensor (encoding.scaled_world: heights and depths times S), so th
 S times the logged one; the estimates are divided by S before scoring. A network that reads the
 motion from the geometry keeps the path ratio at 1; one that reads it from what the scene looks
 like (its prior) moves it towards 1 / S.
---by-speed: CNN-t's path ratio (summed predicted / true step length) per bin of the true step
-length over all the logs, a reading of its speed response (configs/dataset/test_speed.yaml).
+--by-speed: CNN-t's response per bin of the true step length over all the logs: the estimates'
+length along the true steps over the true length, as in error_anatomy.py; a reading of its speed
+response (configs/dataset/test_speed.yaml).
 """
 
 from __future__ import annotations
@@ -78,18 +79,31 @@ class ScaledWorld:
         return None if out is None else (out[0] / self.scale, out[1] / self.scale**2)
 
 
-SPEED_BINS_M = (0.0, 0.5, 1.0, 1.5, 1.8, 2.1, 2.5)
+STEP_BINS_M = (0.0, 0.3, 0.6, 0.9, 1.2, 1.5, 2.0, 2.5, 3.5)  # error_anatomy.py
+SPEED_BINS_M = (0.0, 0.5, 1.0, 1.5, 1.8, 2.1, 2.5, np.inf)  # --by-speed
 
 
-def speed_table(d_gt: np.ndarray, d_est: np.ndarray, edges=SPEED_BINS_M) -> list[str]:
-    """Rows of the path ratio per bin of the true step length (m a sweep); empty bins left out."""
-    rows = [f"{'step m':>11} {'steps':>6} {'ratio':>7}"]
-    top = np.append(np.asarray(edges[1:], float), np.inf)
-    for lo, hi in zip(edges, top, strict=True):
-        m = (d_gt >= lo) & (d_gt < hi)
+def response(true: np.ndarray, est: np.ndarray, bins=STEP_BINS_M) -> list[tuple]:
+    """(lo, hi, frames, ratio) per bin of the true step length: the estimates' length along the
+    true steps over the true length; frames with no estimate (NaN) are left out."""
+    ok = np.isfinite(est).all(axis=1)
+    true, est = true[ok], est[ok]
+    s = np.linalg.norm(true, axis=1)
+    along = (est * true).sum(axis=1) / np.maximum(s, 1e-9)
+    rows = []
+    for lo, hi in zip(bins[:-1], bins[1:], strict=True):
+        m = (s >= lo) & (s < hi)
         if m.any():
-            label = f"{lo:.1f}-{hi:.1f}" if np.isfinite(hi) else f">= {lo:.1f}"
-            rows.append(f"{label:>11} {int(m.sum()):>6} {d_est[m].sum() / d_gt[m].sum():>7.4f}")
+            rows.append((lo, hi, int(m.sum()), float(along[m].sum() / s[m].sum())))
+    return rows
+
+
+def speed_table(true: np.ndarray, est: np.ndarray) -> list[str]:
+    """Rows of `response` over SPEED_BINS_M: true and estimated steps (F, 3), m a sweep."""
+    rows = [f"{'step m':>11} {'steps':>6} {'ratio':>7}"]
+    for lo, hi, n, ratio in response(true, est, SPEED_BINS_M):
+        label = f"{lo:.1f}-{hi:.1f}" if np.isfinite(hi) else f">= {lo:.1f}"
+        rows.append(f"{label:>11} {n:>6} {ratio:>7.4f}")
     return rows
 
 
@@ -128,7 +142,7 @@ def main() -> None:
     )  # fmt: skip
     ap.add_argument(
         "--by-speed", action="store_true",
-        help="CNN-t: the path ratio per bin of the true step length, over all the logs",
+        help="CNN-t: the response per bin of the true step length, over all the logs",
     )  # fmt: skip
     args = ap.parse_args()
     if args.world_scale <= 0:
@@ -155,7 +169,7 @@ def main() -> None:
         step_est = np.linalg.inv(est[:-1]) @ est[1:]
         d_gt = np.linalg.norm(step_gt[:, :3, 3], axis=1)
         d_est = np.linalg.norm(step_est[:, :3, 3], axis=1)
-        steps.append((d_gt, d_est))
+        steps.append((step_gt[:, :3, 3], step_est[:, :3, 3]))
         diff = step_est[:, :3, 3] - step_gt[:, :3, 3]
         frame = np.linalg.norm(diff, axis=1).mean()
         bias = " ".join(f"{b:+.3f}" for b in diff.mean(axis=0))  # a scene's systematic error
