@@ -253,6 +253,51 @@ def test_mid_convs_go_before_the_last_convolution_and_keep_a_deep_networks_outpu
         OdometryNet(NetConfig(n_rings=16, channels=[8], hidden=12, mid_convs=1))
 
 
+def _trained_like(net: OdometryNet, seed: int) -> OdometryNet:
+    """Random nonzero weights and BatchNorm statistics everywhere, as after training."""
+    gen = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for name, t in net.state_dict().items():
+            if t.is_floating_point():
+                r = torch.rand(t.shape, generator=gen)
+                t.copy_(0.5 + r if name.endswith(("running_var", "norm.weight")) else r - 0.5)
+    return net
+
+
+@pytest.mark.parametrize("batch_norm", [False, True])
+def test_a_widened_network_gives_its_outputs_and_its_copies_learn_apart(batch_norm, tmp_path):
+    cfg = NetConfig(
+        n_previous=2, n_rings=16, channels=[4, 6, 8], hidden=12, dropout=0.0, batch_norm=batch_norm
+    )
+    net = _trained_like(OdometryNet(cfg).deepened(extra_convs=1, mid_convs=2), 3).eval()
+    wide = net.widened([6, 12, 8]).eval()
+    assert wide.config.channels == [6, 12, 8] and wide.config.feature_shape() == (8, 2, 45)
+    convs = [m for m in wide.cnn.rest if isinstance(m, torch.nn.Conv2d)]
+    assert wide.cnn.first.weight.shape[0] == 12 and [m.out_channels for m in convs] == [12, 8]
+    x = torch.rand(2, 3, 3, 16, 360) * 3
+    for a, b in zip(wide(x), net(x), strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-5)
+    if batch_norm:  # batch statistics: copies of a channel have its mean and variance
+        torch.testing.assert_close(wide.train()(x)[0], net.train()(x)[0], rtol=1e-4, atol=1e-5)
+        wide.eval(), net.eval()
+    # Width 6 from 4: channels 4 and 5 copy two of 0-3, and the second convolution's weights
+    # reading a channel and its copy sum to the old weight but differ, so they learn apart.
+    # (The second convolution's first 6 outputs are its old ones; 6-11 copy them.)
+    first, second = wide.cnn.first.weight, convs[0].weight[:6]
+    old_second = next(m for m in net.cnn.rest if isinstance(m, torch.nn.Conv2d)).weight
+    for j in (4, 5):
+        k = next(i for i in range(4) if torch.equal(first[j], first[i]))
+        torch.testing.assert_close(second[:, j] + second[:, k], old_second[:, k])
+        assert not torch.allclose(second[:, j], second[:, k])
+    _assert_streams_alike(wide, x)
+    assert _assert_round_trips(wide, x, tmp_path / "wide.pt").config.channels == [6, 12, 8]
+    for bad, why in (([4, 6, 12], "last"), ([3, 6, 8], "narrower"), ([6, 8], "as many")):
+        with pytest.raises(ValueError, match=why):
+            net.widened(bad)
+    with pytest.raises(ValueError, match="already"):
+        net.widened([4, 6, 8])
+
+
 def test_the_linear_depth_channel_is_the_capped_depth_from_the_log_depth():
     part = CnnPart([4, 8, 8], linear_depth_m=50.0)
     assert part.first.in_channels == 3 and part.depth_kernel.shape == (4, 1, 3, 3)

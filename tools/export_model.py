@@ -47,6 +47,9 @@ def main() -> None:
     ap.add_argument("--depth-xy", action="store_true", help="that depth as x and y")
     ap.add_argument("--column-stride", type=int, default=0, help="read R / S degree columns")
     ap.add_argument("--filled-mask", action="store_true", help="read where cells hold points")
+    ap.add_argument(
+        "--widths", type=int, nargs="+", default=None, help="widen the convolutions to W1 W2 .."
+    )
     args = ap.parse_args()
     net, ckpt = load_network(args.checkpoint)
     meta = dict(ckpt.meta, exported_from=str(args.checkpoint), recipe=args.recipe)
@@ -59,11 +62,12 @@ def main() -> None:
         args.linear_depth,
         args.column_stride,
         args.filled_mask,
+        args.widths,
     )
     if any(growths) and not isinstance(net, OdometryNet):
         raise SystemExit(
             f"{args.checkpoint}: --fc-rank, --n-previous, --extra-convs, --mid-convs,"
-            " --linear-depth, --column-stride, --filled-mask: for regression networks"
+            " --linear-depth, --column-stride, --filled-mask, --widths: for regression networks"
         )
     encoder = dict(ckpt.encoder)
     # Function-preserving growths of a regression network, in this order.
@@ -82,6 +86,7 @@ def main() -> None:
             "column stride {}: each kernel column spread over the fine ones",
         ),
         (args.filled_mask, lambda n, v: n.with_filled_mask(), "filled mask read, weights 0"),
+        (args.widths, lambda n, v: n.widened(v), "widened to {}: new channels copy old ones"),
     ):
         if value:
             try:

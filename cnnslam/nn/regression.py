@@ -12,7 +12,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from cnnslam.nn.parts import CnnPart, NetConfig
+from cnnslam.nn.parts import CnnPart, NetConfig, ResidualConv
 
 LOG_VAR_RANGE = (-14.0, 6.0)  # clamp of the predicted log-variance, in scaled units
 # The outputs of each kind within a motion target [t_xyz | rotation vector].
@@ -135,6 +135,68 @@ class OdometryNet(nn.Module):
                 parts[2] = str(int(parts[2]) + shift)
             own[".".join(parts)] = value
         out.load_state_dict(own)
+        return out
+
+    def widened(self, channels: list[int], noise: float = 0.01, seed: int = 0) -> OdometryNet:
+        """A copy whose convolutions but the last have the widths `channels` (each >= this
+        network's; the last, the paper's 45 x 8 x 64 output, kept), giving this network's
+        outputs: each new channel copies an old one (Net2WiderNet), and the weights reading a
+        channel and its copies share the old weight between them, plus noise of relative size
+        `noise` that sums to zero over them, so the copies learn apart from the first step."""
+        old, new = list(self.config.channels), [int(w) for w in channels]
+        if (
+            len(new) != len(old)
+            or new[-1] != old[-1]
+            or any(n < o for n, o in zip(new, old, strict=True))
+        ):
+            raise ValueError(
+                f"widths {new} for a network of widths {old}: as many, none narrower, and the"
+                f" last ({old[-1]}) kept"
+            )
+        if new == old:
+            raise ValueError(f"the network has the widths {old} already")
+        gen = torch.Generator().manual_seed(int(seed))
+        # Per width, the old channel each new one copies (old ones first, as they were).
+        srcs = [
+            torch.cat(
+                [torch.arange(o), torch.randperm(o, generator=gen).repeat(n // o + 1)[: n - o]]
+            )
+            for o, n in zip(old, new, strict=True)
+        ]
+
+        def reading(w: torch.Tensor, src: torch.Tensor) -> torch.Tensor:
+            """Weights [out, in, ...] of a widened input: each old input's weight split over
+            its copies, with noise summing to zero over them."""
+            count = torch.bincount(src, minlength=w.shape[1]).to(w.dtype)
+            per_in = (1, -1) + (1,) * (w.dim() - 2)
+            shared = w[:, src] / count[src].view(per_in)
+            eps = torch.randn(shared.shape, generator=gen, dtype=w.dtype) * noise * shared.abs()
+            mean = torch.zeros_like(w).index_add_(1, src, eps) / count.view(per_in)
+            return shared + eps - mean[:, src]
+
+        state = {k: v.detach().clone() for k, v in self.state_dict().items()}
+        c1 = old[0]
+        for key in ("cnn.first.weight", "cnn.mask_kernel"):  # [W_a | W_b] rows
+            if key in state:
+                w = state[key]
+                state[key] = torch.cat([w[:c1][srcs[0]], w[c1:][srcs[0]]])
+        for key in ("cnn.first_bias", "cnn.depth_kernel"):
+            if key in state:
+                state[key] = state[key][srcs[0]]
+        width = 0  # the width of the features flowing through `rest`, as an index of srcs
+        for i, mod in enumerate(self.cnn.rest):
+            p = f"cnn.rest.{i}."
+            names = [k for k in state if k.startswith(p)]
+            if isinstance(mod, nn.Conv2d):  # reads one width, writes the next
+                state[p + "weight"] = reading(state[p + "weight"], srcs[width])
+                width += 1
+            elif isinstance(mod, ResidualConv):
+                state[p + "conv.weight"] = reading(state[p + "conv.weight"], srcs[width])
+            for k in names:  # every output channel, BatchNorm statistics and all
+                if state[k].dim() > 0:
+                    state[k] = state[k][srcs[width]]
+        out = OdometryNet(NetConfig(**{**self.config.to_dict(), "channels": new}))
+        out.load_state_dict(state)
         return out
 
     def with_linear_depth(self, cap_m: float, xy: bool = False) -> OdometryNet:
