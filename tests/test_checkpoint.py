@@ -161,6 +161,26 @@ def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_c
         torch.testing.assert_close(net2.eval()(x)[0], a)
 
 
+def test_export_tool_widens_a_network_and_names_a_bad_width(tmp_path):
+    """--widths 6 8: the first convolution 6 wide, the outputs kept; a narrower width or a
+    changed last one fails with the reason and no file."""
+    net = _net(n_previous=2, batch_norm=True)
+    src, dst = tmp_path / "last.pt", tmp_path / "wide.pt"
+    save_checkpoint(src, net, ENC, {"epoch": 1})
+    done = _export(src, dst, "--widths", "6", "8")
+    assert done.returncode == 0, done.stderr
+    wide, _ = load_network(dst)
+    assert wide.config.channels == [6, 8] and wide.cnn.first.out_channels == 12
+    x = torch.rand(2, 3, 3, 16, 360) * 3
+    with torch.no_grad():
+        torch.testing.assert_close(wide.eval()(x)[0], net.eval()(x)[0], atol=1e-5, rtol=1e-4)
+    for bad in (["3", "8"], ["6", "12"]):
+        out = tmp_path / "bad.pt"
+        done = _export(src, out, "--widths", *bad)
+        assert done.returncode != 0 and "none narrower, and the last (8) kept" in done.stderr
+        assert "Traceback" not in done.stderr and not out.exists()
+
+
 def _export(src, dst, *flags):
     """tools/export_model.py SRC DST FLAGS in a fresh interpreter."""
     return _tool("export_model.py", src, dst, *flags)
