@@ -279,7 +279,8 @@ def test_a_widened_network_gives_its_outputs_and_its_copies_learn_apart(batch_no
         torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-5)
     if batch_norm:  # batch statistics: copies of a channel have its mean and variance
         torch.testing.assert_close(wide.train()(x)[0], net.train()(x)[0], rtol=1e-4, atol=1e-5)
-        wide.eval(), net.eval()
+        wide.eval()
+        net.eval()
     # Width 6 from 4: channels 4 and 5 copy two of 0-3, and the second convolution's weights
     # reading a channel and its copy sum to the old weight but differ, so they learn apart.
     # (The second convolution's first 6 outputs are its old ones; 6-11 copy them.)
