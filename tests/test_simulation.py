@@ -277,6 +277,34 @@ def test_climbing_adds_a_steady_vertical_rate_and_the_drive_records_it(tmp_path)
         simulate_encoded(tmp_path / "d", Encoder(16), climb_mps=-1.0, **args)
 
 
+def test_hills_pitch_the_car_along_its_road_and_the_drive_records_them(tmp_path):
+    from cnnslam.lidar.encoding import Encoder
+    from cnnslam.simulation.log import simulate_encoded
+
+    T = np.tile(np.eye(4), (60, 1, 1))
+    T[:, 0, 3] = np.arange(60) * 1.0  # 1 m a scan along x
+    P = Trajectory(T, 0.1).hilly(0.1, np.random.default_rng(4)).poses(np.arange(1, 55) * 0.1)
+    nose = P[:, :3, 0]
+    slope_nose = nose[:, 2] / nose[:, 0]
+    slope_path = np.gradient(P[:, 2, 3], P[:, 0, 3])
+    # The car points where its road goes: nose-up on a climb, down on a descent.
+    np.testing.assert_allclose(slope_path, slope_nose, atol=2e-3)
+    assert 0.02 < np.abs(slope_path).max() <= 0.1 + 2e-3
+    np.testing.assert_allclose(P[:, 1, 3], 0.0, atol=1e-9)  # still on its line
+    np.testing.assert_allclose(P[:, 2, 1], 0.0, atol=1e-9)  # pitched, not rolled
+    # Standing still on its slope it neither rises nor sinks nor turns.
+    still = Trajectory(np.tile(np.eye(4), (10, 1, 1)), 0.1).hilly(0.1, np.random.default_rng(4))
+    S = still.poses(np.array([0.2, 0.7]))
+    np.testing.assert_allclose(S[1], S[0], atol=1e-12)
+    np.testing.assert_allclose(S[:, :3, 3], 0.0, atol=1e-12)
+    args = {"world": "country", "sensor": "vlp16", "seconds": 1.5, "seed": 3}
+    meta = simulate_encoded(tmp_path / "h", Encoder(16), hill_grade=0.12, **args)
+    assert meta["hill_grade"] == 0.12
+    for bad in (-0.05, 0.5):
+        with pytest.raises(SimulationError, match="hill_grade"):
+            simulate_encoded(tmp_path / "e", Encoder(16), hill_grade=bad, **args)
+
+
 def _steps(traj: Trajectory, seconds: float) -> tuple[np.ndarray, np.ndarray]:
     P = traj.poses(np.arange(0.0, seconds, 0.1))
     M = np.linalg.inv(P[:-1]) @ P[1:]

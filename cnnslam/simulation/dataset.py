@@ -33,10 +33,12 @@ _SEQ_KEYS = {
     "drive_style",
     "climb_mps",
     "convoy",
+    "hill_grade",
 }
 # What a chunk block passes on to each of its drives as it is.
 _CHUNK_SHARED = (
     "split", "sensor", "moving_objects", "mount_tilt_deg", "drive_style", "climb_mps", "convoy",
+    "hill_grade",
 )  # fmt: skip
 _CHUNK_KEYS = {"prefix", "trajectory", "seconds", "count", "chunk_scans", "every_scans",
                "first_scan", "worlds", "seed", *_CHUNK_SHARED}  # fmt: skip

@@ -53,6 +53,7 @@ class _Drive:
         drive_style: str = "drive",
         climb_mps: float = 0.0,
         convoy: int = 0,
+        hill_grade: float = 0.0,
     ) -> None:
         check_world(world)
         model = get_sensor(sensor)
@@ -89,6 +90,10 @@ class _Drive:
             # Rising only: the road follows the path where the car moves, so one that sank while
             # standing would end up under it.
             traj = traj.climbing(np.random.default_rng([seed, 4]).uniform(0, 1) * climb_mps)
+        if not 0.0 <= hill_grade <= 0.3:
+            raise SimulationError(f"hill_grade must be a rise over run in 0..0.3, got {hill_grade}")
+        if hill_grade:
+            traj = traj.hilly(hill_grade, np.random.default_rng([seed, 5]))
         if mount_tilt_deg:
             # A sensor mounted with a small roll and pitch: its motion gains a vertical part.
             roll, pitch = np.deg2rad(
@@ -137,6 +142,7 @@ def simulate_log(
     drive_style: str = "drive",
     climb_mps: float = 0.0,
     convoy: int = 0,
+    hill_grade: float = 0.0,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
 
@@ -145,11 +151,13 @@ def simulate_log(
     kind (motion.car_trajectory: "drive", "turns" or "fast"); climb_mps: the drive rises at a
     steady rate of up to this many m/s (seeded; the world's road follows it where the car
     moves); convoy: this many more cars keep pace with the sensor, ahead, behind or beside it
-    (world.Traffic).
+    (world.Traffic); hill_grade: the path runs over seeded hills of up to this grade, the car
+    pitched along its road (Trajectory.hilly).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
         T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
+        hill_grade,
     )  # fmt: skip
     model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
     n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
@@ -224,6 +232,7 @@ def simulate_encoded(
     drive_style: str = "drive",
     climb_mps: float = 0.0,
     convoy: int = 0,
+    hill_grade: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
     **_: object,
 ) -> dict:
@@ -237,7 +246,7 @@ def simulate_encoded(
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
-        None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
+        None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy, hill_grade,
     )  # fmt: skip
     images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
     for k in range(drive.n_scans):
@@ -257,6 +266,7 @@ def simulate_encoded(
         "drive_style": drive_style,
         "climb_mps": climb_mps,
         "convoy": convoy,
+        "hill_grade": hill_grade,
     }
     save_encoded(out_stem, images, step_motions(drive.T_gt), meta)
     return meta

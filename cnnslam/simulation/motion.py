@@ -88,6 +88,29 @@ class Trajectory:
         T[:, 2, 3] += rate_mps * (self.t0_s + self.dt_s * np.arange(self.n))
         return Trajectory(T, self.dt_s, self.t0_s)
 
+    def hilly(self, max_grade: float, rng: np.random.Generator) -> Trajectory:
+        """This path over hills: a smooth grade g(s) of at most max_grade (rise over run) along
+        the distance driven, the height its integral, the body pitched nose-up by atan(g).
+
+        Unlike climbing(), the car follows its road as on KITTI 09 and 10, whose grades reach
+        10-12 %; standing, it neither rises nor sinks.
+        """
+        T = self._T[2 : 2 + self.n].copy()
+        ds = np.linalg.norm(np.diff(T[:, :2, 3], axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(ds)])
+        # Three waves of 40-250 m, so a 40-scan piece holds a grade and often its change.
+        lam = rng.uniform(40.0, 250.0, 3)
+        amp, phase = rng.uniform(0.3, 1.0, 3), rng.uniform(0.0, 2 * np.pi, 3)
+        wave = np.sin(2 * np.pi * s[:, None] / lam + phase) @ amp / np.sqrt(0.5 * amp @ amp)
+        # A unit-RMS wave through a soft limit: half the hills steeper than 0.6 max_grade.
+        grade = max_grade * np.tanh(rng.uniform(0.5, 1.5) * wave)
+        T[:, 2, 3] += np.concatenate([[0.0], np.cumsum(0.5 * (grade[1:] + grade[:-1]) * ds)])
+        heading = np.arctan2(T[:, 1, 0], T[:, 0, 0])
+        left = np.stack([-np.sin(heading), np.cos(heading), np.zeros(self.n)], axis=1)
+        # A positive turn about the left axis lowers the nose: nose-up is -atan(g).
+        T[:, :3, :3] = so3_exp_batch(-np.arctan(grade)[:, None] * left) @ T[:, :3, :3]
+        return Trajectory(T, self.dt_s, self.t0_s)
+
     @property
     def t_start(self) -> float:
         """First time the spline is defined (one knot before the first control pose)."""
