@@ -55,3 +55,18 @@ def test_speed_table_gives_the_path_ratio_of_each_bin_of_true_step_length():
         ["1.5-1.8", "2", f"{2.55 / 3.3:.4f}"],
         [">=", "2.5", "1", "1.1000"],
     ]
+
+
+def test_stretches_give_each_runs_path_ratio_step_and_grade():
+    from eval_checkpoint import stretches
+
+    # Six 1 m steps: the first three on the flat read 1.1 m, the last three climb 0.1 m each
+    # (along a 10 % grade) and read 0.9 of their length.
+    true = np.array([[1.0, 0, 0]] * 3 + [[np.sqrt(0.99), 0, 0.1]] * 3)
+    est = np.r_[true[:3] * 1.1, true[3:] * 0.9]
+    z = np.r_[0.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.3]
+    rows = stretches(true, est, z, 2)
+    assert [(r[0], r[1]) for r in rows] == [(0, 3), (3, 3)]
+    np.testing.assert_allclose([r[2:] for r in rows], [[1.1, 1.0, 0.0], [0.9, 1.0, 0.1]])
+    # More runs than frames: empty runs are left out, none is lost.
+    assert sum(r[1] for r in stretches(true, est, z, 8)) == 6

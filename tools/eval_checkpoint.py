@@ -22,6 +22,8 @@ like (its prior) moves it towards 1 / S.
 --by-speed: CNN-t's response per bin of the true step length over all the logs: the estimates'
 length along the true steps over the true length, as in error_anatomy.py; a reading of its speed
 response (configs/dataset/test_speed.yaml).
+--stretches K: each log cut into K equal runs of frames, with each run's path ratio, mean true
+step and grade (rise over its true path): where a log's scale error lies, and on what ground.
 """
 
 from __future__ import annotations
@@ -107,6 +109,23 @@ def speed_table(true: np.ndarray, est: np.ndarray) -> list[str]:
     return rows
 
 
+def stretches(true: np.ndarray, est: np.ndarray, z: np.ndarray, k: int) -> list[tuple]:
+    """(first frame, frames, path ratio, mean true step m, grade) of each of k equal runs of
+    frames: true and estimated steps (F, 3), the true heights z (F + 1,) in the world. The grade
+    is the rise over the run's true path; where a log's scale error lies, and on what ground."""
+    d_gt, d_est = np.linalg.norm(true, axis=1), np.linalg.norm(est, axis=1)
+    rows = []
+    for run in np.array_split(np.arange(len(true)), k):
+        if not len(run):
+            continue
+        path = d_gt[run].sum()
+        rise = z[run[-1] + 1] - z[run[0]]
+        ratio = d_est[run].sum() / path if path > 0 else np.nan
+        grade = rise / path if path > 0 else np.nan
+        rows.append((int(run[0]), len(run), float(ratio), float(d_gt[run].mean()), float(grade)))
+    return rows
+
+
 def eval_rotation(args, rows, w: int) -> None:
     model = RotationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     results = []
@@ -144,7 +163,13 @@ def main() -> None:
         "--by-speed", action="store_true",
         help="CNN-t: the response per bin of the true step length, over all the logs",
     )  # fmt: skip
+    ap.add_argument(
+        "--stretches", type=int, default=0, metavar="K",
+        help="CNN-t: each log's path ratio, mean step and grade in K equal runs of frames",
+    )  # fmt: skip
     args = ap.parse_args()
+    if args.stretches < 0:
+        raise SystemExit(f"--stretches: a number of runs >= 0, found {args.stretches}")
     if args.world_scale <= 0:
         raise SystemExit(f"--world-scale: a positive factor, found {args.world_scale}")
     kind = load_checkpoint(args.checkpoint).net_config.get("kind", "t")
@@ -156,7 +181,7 @@ def main() -> None:
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     if args.world_scale != 1.0:
         model = ScaledWorld(model, args.world_scale)
-    results, steps = [], []
+    results, steps, runs_of = [], [], []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
     widths = (w, 6, 8, 7, 9, 11, 22, 6)
     print(" ".join(f"{h:>{n}}" for h, n in zip(head, widths, strict=True)))
@@ -170,6 +195,8 @@ def main() -> None:
         d_gt = np.linalg.norm(step_gt[:, :3, 3], axis=1)
         d_est = np.linalg.norm(step_est[:, :3, 3], axis=1)
         steps.append((step_gt[:, :3, 3], step_est[:, :3, 3]))
+        if args.stretches:
+            runs_of.append((s, stretches(*steps[-1], gt[:, 2, 3], args.stretches)))
         diff = step_est[:, :3, 3] - step_gt[:, :3, 3]
         frame = np.linalg.norm(diff, axis=1).mean()
         bias = " ".join(f"{b:+.3f}" for b in diff.mean(axis=0))  # a scene's systematic error
@@ -185,6 +212,11 @@ def main() -> None:
           f"({p.num_segments} segments)")  # fmt: skip
     if args.by_speed:
         print("\n".join(speed_table(*(np.concatenate(a) for a in zip(*steps, strict=True)))))
+    for s, rows_k in runs_of:
+        print(f"\n{s}: {'from':>6} {'frames':>6} {'ratio':>7} {'step m':>7} {'grade %':>7}")
+        for first, n, ratio, step, grade in rows_k:
+            pad = " " * (len(s) + 1)
+            print(f"{pad} {first:>6} {n:>6} {ratio:>7.4f} {step:>7.2f} {100 * grade:>+7.1f}")
 
 
 if __name__ == "__main__":
