@@ -214,8 +214,8 @@ def main() -> None:
         print("\n".join(speed_table(*(np.concatenate(a) for a in zip(*steps, strict=True)))))
     for s, rows_k in runs_of:
         print(f"\n{s}: {'from':>6} {'frames':>6} {'ratio':>7} {'step m':>7} {'grade %':>7}")
+        pad = " " * (len(s) + 1)
         for first, n, ratio, step, grade in rows_k:
-            pad = " " * (len(s) + 1)
             print(f"{pad} {first:>6} {n:>6} {ratio:>7.4f} {step:>7.2f} {100 * grade:>+7.1f}")
 
 
