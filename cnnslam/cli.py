@@ -127,6 +127,9 @@ def dataset(
         ),
     ] = None,
     rings: Annotated[int, typer.Option(help="Rows of the --encoded matrices.")] = 64,
+    half: Annotated[
+        bool, typer.Option(help="Store the --encoded matrices as float16 (half the disk).")
+    ] = False,
     shard: Annotated[
         str, typer.Option(help="I/N: build every N-th sequence from the I-th (parallel runs).")
     ] = "0/1",
@@ -142,6 +145,8 @@ def dataset(
             raise ValueError
     except ValueError:
         raise ConfigError(f"--shard must be I/N with 0 <= I < N, got {shard!r}") from None
+    if half and encoded is None:
+        raise ConfigError("--half stores --encoded matrices; give --encoded R as well")
     enc = None
     if encoded is not None:
         try:
@@ -150,7 +155,7 @@ def dataset(
             raise ConfigError(f"--encoded/--rings: {e}") from None
     bar = _progress("dataset", unit="seq")
     try:
-        build_dataset(config, output, progress=bar, encoder=enc, shard=(i, n))
+        build_dataset(config, output, progress=bar, encoder=enc, shard=(i, n), half=half)
     finally:
         bar.close()
     typer.echo(f"dataset written to {output}")

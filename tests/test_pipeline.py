@@ -236,6 +236,9 @@ def test_cli_bad_input_is_one_line(tmp_path):
     assert r.returncode == 1 and "not an MCAP file" in r.stderr and "Traceback" not in r.stderr
     r = _cli("simulate", "-o", str(tmp_path / "x.mcap"), "--sensor", "hdl99")
     assert r.returncode == 1 and "hdl64e" in r.stderr and "Traceback" not in r.stderr
+    r = _cli("dataset", "configs/dataset/quick.yaml", "-o", str(tmp_path / "d"), "--half")
+    assert r.returncode == 1 and "--encoded" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "d").exists()
 
 
 def test_cli_help_and_dump_config():

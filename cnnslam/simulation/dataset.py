@@ -138,12 +138,13 @@ def build_dataset(
     progress: Callable[[int, int], None] | None = None,
     encoder=None,
     shard: tuple[int, int] = (0, 1),
+    half: bool = False,
 ) -> dict:
     """Write out_dir/NN.mcap, NN.gt_kitti.txt per sequence and split.yaml; skips finished ones.
 
     With an encoder, each sequence goes straight to training matrices (NN.images.npy,
-    NN.motion.npy, NN.json: simulate_encoded) instead of a log. shard (i, n) builds every n-th
-    sequence from the i-th, so n processes can share the work.
+    NN.motion.npy, NN.json: simulate_encoded) instead of a log, as float16 with half. shard
+    (i, n) builds every n-th sequence from the i-th, so n processes can share the work.
     """
     cfg = load_config(config)
     out = Path(out_dir)
@@ -164,7 +165,7 @@ def build_dataset(
             if encoded_files(out / name)[2].is_file():
                 done.append(name)
             else:
-                simulate_encoded(out / name, encoder, **args)
+                simulate_encoded(out / name, encoder, half=half, **args)
                 built.append(name)
         elif log_path.is_file() and gt_path_for(log_path).is_file():
             log.info("%s: already complete, skipped", log_path)

@@ -233,6 +233,7 @@ def simulate_encoded(
     climb_mps: float = 0.0,
     convoy: int = 0,
     hill_grade: float = 0.0,
+    half: bool = False,
     progress: Callable[[int, int], None] | None = None,
     **_: object,
 ) -> dict:
@@ -241,6 +242,7 @@ def simulate_encoded(
     The same scans as simulate_log with the same arguments (same seeds), encoded as the trainer
     caches them (cnnslam.training.datasets), plus STEM.json with the encoder settings. Writing
     the 2 MB point clouds is the slow part of a log; a training set of many short drives skips it.
+    half stores the matrices as float16, half the disk (the trainer reads them as float32).
     """
     from cnnslam.training.datasets import save_encoded  # imports torch: only when asked
 
@@ -248,7 +250,8 @@ def simulate_encoded(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,
         None, True, True, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy, hill_grade,
     )  # fmt: skip
-    images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), np.float32)
+    dtype = np.float16 if half else np.float32
+    images = np.empty((drive.n_scans, 3, encoder.n_rings, encoder.cols), dtype)
     for k in range(drive.n_scans):
         images[k] = encoder.encode_scan(drive.scan(k))
         if progress is not None:

@@ -209,17 +209,53 @@ def encoded_settings(images_path: str | Path) -> dict:
         raise InputError(f"{meta}: no encoder settings of {Path(images_path).name} ({e})") from None
 
 
-def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
+class RepeatedColumns:
+    """Matrices of R = k r read as if at r: each column repeated k times, so cone c of the coarse
+    frame fills the fine cones kc..kc+k-1 that cover the same bearings (both start at -180 deg).
+    A network with a first layer of stride k (NetConfig.column_stride) grown from a coarse one
+    reads these as the coarse network read the originals."""
+
+    def __init__(self, images: np.ndarray, k: int) -> None:
+        self.images, self.k = images, int(k)
+        f, c, rows, cols = images.shape
+        self.shape = (f, c, rows, cols * self.k)
+        self.dtype = images.dtype
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __getitem__(self, index) -> np.ndarray:
+        return np.repeat(np.asarray(self.images[index]), self.k, axis=-1)
+
+
+def _coarser_by(found: dict, wanted: dict) -> int | None:
+    """k when the settings differ only in a resolution k >= 2 times the wanted one, else None."""
+    rest = {key: v for key, v in found.items() if key != "resolution_deg"}
+    if rest != {key: v for key, v in wanted.items() if key != "resolution_deg"}:
+        return None
+    ratio = float(found.get("resolution_deg", 0.0)) / float(wanted["resolution_deg"])
+    k = round(ratio)
+    return k if k >= 2 and abs(ratio - k) < 1e-6 else None
+
+
+def load_encoded(
+    images_path: str | Path, encoder: Encoder, upsample_coarse: bool = False
+) -> Sequence:
     """A sequence of matrices written by `cnnslam dataset --encoded`, memory-mapped.
 
     Its encoder settings must be the training encoder's: a network trained on one layout reads
-    nothing sensible from another.
+    nothing sensible from another. With upsample_coarse, a set encoded at k times the encoder's
+    resolution is read with its columns repeated (RepeatedColumns).
     """
     p, mot, _ = encoded_files(images_path)
     found = encoded_settings(p)
-    if found != encoder.settings.to_dict():
+    wanted = encoder.settings.to_dict()
+    k = _coarser_by(found, wanted) if upsample_coarse else None
+    if found != wanted and k is None:
         raise InputError(f"{p}: encoded with {found}, the training encoder is {encoder.settings}")
     images = np.load(p, mmap_mode="r")
+    if k is not None:
+        images = RepeatedColumns(images, k)
     motion = np.load(mot)
     if images.shape[0] != motion.shape[0] or images.shape[1:] != (
         3,
@@ -613,6 +649,7 @@ __all__ = [
     "encoded_settings",
     "load_clouds",
     "load_encoded",
+    "RepeatedColumns",
     "save_encoded",
     "log_ring_count",
     "motion_targets",

@@ -109,6 +109,9 @@ class DataSection(_Section):
     augment_intensity_gain: float = 1.0  # intensity of a sample times [1/g, g] (log-uniform)
     augment_intensity_drop_prob: float = 0.0  # share of samples with the intensity zeroed
     augment_world_scale: float = 1.0  # the world (and the translation) times [1/w, w]
+    # Encoded sets at k times encoding.resolution_deg are read with each column repeated k
+    # times (a network of column_stride k grown from a coarse one reads them as that one did).
+    upsample_coarse: bool = False
     # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
     # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
     drift_window: int = Field(1, ge=1)
@@ -239,7 +242,9 @@ def _sequences(
     distributed.barrier(info)
 
     def load(p: Path) -> Sequence:
-        return load_encoded(p, enc) if _is_encoded(p) else encode_log(p, enc, d.cache_dir)
+        if _is_encoded(p):
+            return load_encoded(p, enc, upsample_coarse=d.upsample_coarse)
+        return encode_log(p, enc, d.cache_dir)
 
     return [load(p) for p in paths[0]], [load(p) for p in paths[1]]
 
