@@ -743,6 +743,23 @@ def test_the_mask_kernel_trains_at_its_own_rate(tmp_path):
     assert TranslationModel.load(s["last"]).net.config.filled_mask
 
 
+def test_the_first_kernel_trains_at_its_own_rate():
+    from cnnslam.nn.regression import NetConfig, OdometryNet
+    from cnnslam.training.trainer import OptimSection, _param_groups
+
+    net = OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12)).with_column_stride(2)
+    groups = _param_groups(net, OptimSection(lr=1e-3, first_kernel_lr_scale=10.0))
+    first = net.cnn.first.weight
+    assert len(groups) == 2 and len(groups[1]["params"]) == 1 and groups[1]["params"][0] is first
+    assert groups[1]["lr"] == pytest.approx(1e-2) and groups[0]["lr"] == pytest.approx(1e-3)
+    assert all(p is not first for p in groups[0]["params"])
+    n_trained = sum(p.numel() for g in groups for p in g["params"])
+    assert n_trained == sum(p.numel() for p in net.parameters())
+    assert len(_param_groups(net, OptimSection(lr=1e-3))) == 1  # scale 1: the groups of old
+    with pytest.raises(ValueError, match="first_kernel_lr_scale"):
+        OptimSection(first_kernel_lr_scale=0.0)
+
+
 def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     from cnnslam.training.trainer import _loss, distance_weights
 

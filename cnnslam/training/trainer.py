@@ -159,6 +159,9 @@ class OptimSection(_Section):
     depth_kernel_lr_scale: float = Field(1.0, gt=0.0)
     # The same for the filled mask's kernel (network.filled_mask).
     mask_kernel_lr_scale: float = Field(1.0, gt=0.0)
+    # The same for the first layer's kernel: a network grown to finer columns
+    # (network.column_stride) starts with each kernel column split evenly over the fine ones.
+    first_kernel_lr_scale: float = Field(1.0, gt=0.0)
     # Regression: the CNN part (weights and BatchNorm statistics) kept as init_from gave it and
     # only the fully connected head trained; a step then skips the convolutions' backward pass.
     freeze_cnn: bool = False
@@ -574,12 +577,15 @@ def _unrun(x: torch.Tensor) -> torch.Tensor:
 
 def _param_groups(net: torch.nn.Module, o: OptimSection) -> list[dict]:
     """The trained weights for Adam: a regression network's depth and mask kernels (zero
-    kernels added to a trained network, CnnPart.depth_kernel and mask_kernel) at
-    depth_kernel_lr_scale and mask_kernel_lr_scale times the rate."""
+    kernels added to a trained network, CnnPart.depth_kernel and mask_kernel) and its first
+    kernel at depth_kernel_lr_scale, mask_kernel_lr_scale and first_kernel_lr_scale times the
+    rate."""
     scaled = {
         "cnn.depth_kernel": o.depth_kernel_lr_scale,
         "cnn.mask_kernel": o.mask_kernel_lr_scale,
     }
+    if o.first_kernel_lr_scale != 1.0:  # only then: an older run's optimizer state still fits
+        scaled["cnn.first.weight"] = o.first_kernel_lr_scale
     named = [(n, p) for n, p in net.named_parameters() if p.requires_grad]
     groups = [{"params": [p for n, p in named if n not in scaled], "lr": o.lr}]
     for name, s in scaled.items():

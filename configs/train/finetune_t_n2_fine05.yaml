@@ -64,6 +64,9 @@ optim:
   distance_weight_m: 0.2
   grad_clip: 10.0
   max_val_samples: 600
+  # At the control's rate the first kernel's fine split (the even columns less the odd) reached
+  # 0.004 against the kernel's 4.07 in 1000 steps: the fine detail went unused.
+  first_kernel_lr_scale: 10.0
 output:
   dir: runs/finetune-t-n2-fine05
   resume: true       # a run stopped by a session's end goes on from last.pt
