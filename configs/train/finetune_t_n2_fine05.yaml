@@ -11,10 +11,14 @@
 #   tools/export_model.py runs/cnn-t-n2-4c220ec.pt runs/cnn-t-n2-s05-init.pt --column-stride 2
 #   for s in extra3 extra6 extra extra5 extra7 extra8; do for i in 0 1; do
 #     cnnslam dataset configs/dataset/${s}_chunks.yaml -o data/enc05-$s --encoded 0.5 --half \
-#       --shard $i/2 & done; wait; done      # 7-8 min a set on 2 cores, 2.4 GB each
+#       --shard $i/2 & done; wait; done      # 7-10 min a set on 2 cores, 2.4-3.4 GB
 #   cnnslam train configs/train/finetune_t_n2_fine05.yaml
 #   tools/eval_checkpoint.py runs/finetune-t-n2-fine05/ema.pt --data data/sim-long \
 #       data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run in session 30 (10 epochs of 266-373 s, 50 min): the six logs after epochs 2/4/6/8/9/10
+# read 2.49/1.54/1.46/1.36/1.37/1.35 % (the grown init 1.30, the control 1.96 after epoch 2,
+# then 1.36/1.40/1.28/1.28/1.29); the fine split grew to 0.054 against the kernel's 4.35.
+# Not shipped.
 network:
   kind: t
   n_previous: 2
