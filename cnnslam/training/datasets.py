@@ -219,7 +219,6 @@ class RepeatedColumns:
         self.images, self.k = images, int(k)
         f, c, rows, cols = images.shape
         self.shape = (f, c, rows, cols * self.k)
-        self.dtype = images.dtype
 
     def __len__(self) -> int:
         return self.shape[0]
