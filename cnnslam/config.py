@@ -48,6 +48,11 @@ class ModelConfig(_Section):
     # Each estimate the mean of the networks on the scans and on their mirror image (y -> -y):
     # twice the CNN time for less scene-dependent error (weights README)
     mirror_average: bool = False
+    # A second pass of the translation: the older frames warped into the current one by the
+    # first estimate and its rotation, a refining CNN-t reads the motion left (weights README,
+    # session 31). refine_checkpoint None: the shipped cnn_t_refine.pt.
+    refine: bool = True
+    refine_checkpoint: str | None = None
 
 
 class ImuConfig(_Section):

@@ -16,6 +16,7 @@ WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
 # CNN-t (paper Sec. III-B) for every log; the rotation of a CNN-Rt for logs without IMU.
 SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_t.pt"
 SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_r.pt"
+SHIPPED_REFINER = WEIGHTS_DIR / "cnn_t_refine.pt"
 
 
 def _checkpoint(path: str | None, shipped: Path, what: str) -> Path:
@@ -38,6 +39,28 @@ def translation_model(cfg: ModelConfig):
         threads=cfg.threads,
         mirror=cfg.mirror_average,
     )
+
+
+def translation_refiner(cfg: ModelConfig, first):
+    """The refining CNN-t of the config (None when model.refine is off); it must encode the
+    scans as the first pass does, since it reads the same matrices warped."""
+    from cnnslam.nn.models import TranslationModel
+
+    if not cfg.refine:
+        return None
+    path = Path(cfg.refine_checkpoint) if cfg.refine_checkpoint else SHIPPED_REFINER
+    if not path.is_file():
+        raise CheckpointError(
+            f"{path}: no refining translation model there (set model.refine_checkpoint, or "
+            "model.refine: false)"
+        )
+    refiner = TranslationModel.load(path, threads=cfg.threads)
+    if refiner.settings != first.settings:
+        raise CheckpointError(
+            f"{path}: the refining model encodes {refiner.settings.to_dict()}, the translation "
+            f"model {first.settings.to_dict()}"
+        )
+    return refiner
 
 
 def rotation_model(cfg: ModelConfig):

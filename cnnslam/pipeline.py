@@ -133,6 +133,7 @@ class Mapper:
         with self.timer("load"):
             self.translation_model = factories.translation_model(self.config.model)
             self.encoder = self.translation_model.encoder()
+            self.refiner = factories.translation_refiner(self.config.model, self.translation_model)
             self.rotation_model = None  # loaded on first need: logs with an IMU never pay for it
             self.classifier = None
             self.ring_filler = factories.ring_filler(self.config.input)
@@ -165,6 +166,7 @@ class Mapper:
         T_prev = np.eye(4)
         self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
         self._prev_scan = None  # the classifiers' M_{n-1} is encoded from it on demand
+        self._steps: deque[np.ndarray] = deque(maxlen=8)  # the refined step motions
         self._store = None
         if self.config.output.write_map:
             self._store = factories.scan_store(self.out_dir, self.config.mapping)
@@ -182,6 +184,9 @@ class Mapper:
                     pred = self.translation_model.push(image)
                 with self.timer("rotation"):  # IMU, or the networks without one
                     rotation = self._rotation(i, scan) if i > 0 else None
+                if self.refiner is not None and i > 0:
+                    with self.timer("refine"):
+                        pred = (self._refined(pred[0], rotation[0]), pred[1])
                 with self.timer("graph"):
                     if i == 0:
                         self.graph.add_pose(0, np.eye(4))  # anchored by the graph's prior
@@ -213,6 +218,21 @@ class Mapper:
             raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
         self.summary.scans = len(self.stamps_ns)
         self.summary.rotation_source = dict(self.rotation_source)
+
+    def _refined(self, t: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """The newest step's translation refined on the older frames warped by the estimates
+        (nn.models.refine_translations); the first N - 1 steps keep the first pass's."""
+        from cnnslam.nn.models import refine_translations  # torch stays out of the io paths
+
+        self._steps.append(make_pose(R, t))
+        n = self.refiner.n_previous
+        if len(self._steps) < n:
+            return t
+        frames = np.stack(list(self._recent)[-(n + 1) :])
+        steps = np.concatenate([np.eye(4)[None], np.stack(list(self._steps)[-n:])])
+        refined = refine_translations(self.refiner, frames, steps)[-1]
+        self._steps[-1] = refined
+        return refined[:3, 3].copy()
 
     def _keep_for_map(self, i: int, scan, step: np.ndarray | None) -> None:
         """Deskew sweep i with the motion of its step (the first sweep with the second step's,

@@ -14,6 +14,7 @@ from cnnslam.lidar.encoding import (
     mirror_columns,
     rotated_encodings,
     scaled_world,
+    warp_older,
 )
 from cnnslam.types import Scan
 
@@ -169,3 +170,39 @@ def test_scaled_world_is_the_encoding_of_the_scaled_scan():
     assert not big[:, 1:].any()  # the empty rings stay empty
     # Batches of frames [K, 3, rings, cols] alike.
     np.testing.assert_array_equal(scaled_world(np.stack([one, m]), 2.0)[0], big)
+
+
+def test_warp_moves_the_cells_as_points_and_keeps_empty_rings():
+    enc = Encoder(3)
+    xyz, inten, ring = _random_cloud(np.random.default_rng(9), 3000, rings=2)  # ring 2 empty
+    m = enc.encode(xyz, inten, ring)
+    np.testing.assert_allclose(enc.warp(m, np.eye(4)), m, atol=1e-6)  # each cell where it was
+    T = np.eye(4)
+    T[:3, :3] = rot_z(np.radians(3.0))  # three whole cones: a column shift
+    np.testing.assert_allclose(enc.warp(m, T), np.roll(m, 3, axis=-1), atol=1e-5)
+    # Hand-computed: a ring 10 m around the sensor, 1.5 m up, seen from 1 m further forward.
+    az = np.arange(360) - 179.5
+    circle = np.array([_point(a, 10.0, 1.5) for a in az])
+    c = enc.encode(circle, np.full(360, 0.25), np.zeros(360, int))
+    T = np.eye(4)
+    T[0, 3] = -1.0  # the points in the frame of a sensor 1 m ahead
+    w = enc.warp(c, T)
+    assert w[1, 0, 180] == pytest.approx(np.log(9.0), abs=1e-3)  # ahead: 9 m away now
+    assert w[1, 0, 0] == pytest.approx(np.log(11.0), abs=1e-3)  # behind: 11 m
+    np.testing.assert_allclose(w[0, 0], 0.5, atol=1e-6)  # heights kept
+    np.testing.assert_allclose(w[2, 0], 0.25, atol=1e-6)
+    assert not w[:, 1:].any()  # the empty rings stay empty
+    with pytest.raises(ValueError, match="expected a matrix"):
+        enc.warp(c[:, :2], T)
+
+
+def test_warp_older_puts_every_older_frame_into_the_current_one():
+    enc = Encoder(3)
+    xyz, inten, ring = _random_cloud(np.random.default_rng(10), 3000, rings=3)
+    frames = np.stack([enc.encode(xyz, inten, ring)] * 3)
+    step = np.eye(4)
+    step[:3, :3] = rot_z(np.radians(2.0))  # each step turns by two cones
+    out = warp_older(enc, frames, np.stack([step, step]))
+    np.testing.assert_array_equal(out[2], frames[2])  # the current frame as it was
+    np.testing.assert_allclose(out[1], np.roll(frames[1], -2, axis=-1), atol=1e-5)
+    np.testing.assert_allclose(out[0], np.roll(frames[0], -4, axis=-1), atol=1e-5)

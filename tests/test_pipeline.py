@@ -82,11 +82,28 @@ class OracleRotations:
         return self.steps[self.n - 1], np.eye(3) * 1e-3**2
 
 
-def _run(monkeypatch, log, gt, out, overrides=None, **oracle):
+class ConstantRefiner:
+    """A stand-in for the refining CNN-t: reads the same motion left from any frames."""
+
+    n_previous = 2
+
+    def __init__(self, u):
+        self.u, self.shapes = np.asarray(u, dtype=np.float64), []
+
+    def encoder(self):
+        return Encoder(n_rings=16)
+
+    def predict(self, frames):
+        self.shapes.append(frames.shape)
+        return self.u, np.eye(3)
+
+
+def _run(monkeypatch, log, gt, out, overrides=None, refiner=None, **oracle):
     monkeypatch.setattr(
         factories, "translation_model", lambda cfg: OracleTranslations(gt, **oracle)
     )
     monkeypatch.setattr(factories, "rotation_model", lambda cfg: OracleRotations(gt))
+    monkeypatch.setattr(factories, "translation_refiner", lambda cfg, first: refiner)
     cfg = load_config(None, overrides or {})
     return Mapper(cfg, log, out).run()
 
@@ -114,6 +131,36 @@ def test_true_translations_and_imu_rotations_give_the_true_trajectory(drive, tmp
     assert _ate(gt, est) < 0.05
     yaw_err = np.degrees(np.linalg.norm(so3_log(gt[-1, :3, :3].T @ est[-1, :3, :3])))
     assert yaw_err < 0.1
+
+
+def test_the_refiner_adds_the_motion_it_reads_from_the_third_scan_on(drive, tmp_path, monkeypatch):
+    log, gt = drive
+    u = np.array([0.05, -0.02, 0.0])
+    refiner = ConstantRefiner(u)
+    _run(monkeypatch, log, gt, tmp_path, {"imu": {"use_gravity": False}}, refiner=refiner)
+    est = read_kitti_poses(tmp_path / "poses_kitti.txt")
+    assert refiner.shapes == [(3, 3, 16, 360)] * (N_SCANS - 2)
+    steps = np.stack([inv_pose(a) @ b for a, b in zip(est[:-1], est[1:], strict=True)])
+    true = np.stack([inv_pose(a) @ b for a, b in zip(gt[:-1], gt[1:], strict=True)])
+    moved = np.einsum("kij,j->ki", true[:, :3, :3], u)  # R u of each step
+    np.testing.assert_allclose(steps[0, :3, 3], true[0, :3, 3], atol=5e-3)  # one step: kept
+    np.testing.assert_allclose(steps[1:, :3, 3], true[1:, :3, 3] + moved[1:], atol=5e-3)
+
+
+def test_refiner_checkpoints_are_checked_against_the_translation_model(tmp_path):
+    cfg = load_config(None, {"model": {"refine_checkpoint": str(tmp_path / "none.pt")}})
+    first = factories.translation_model(cfg.model)
+    with pytest.raises(CheckpointError, match="none.pt: no refining translation model"):
+        factories.translation_refiner(cfg.model, first)
+    assert (
+        factories.translation_refiner(load_config(None, {"model": {"refine": False}}).model, first)
+        is None
+    )
+    shipped = factories.translation_refiner(load_config(None, {}).model, first)
+    assert shipped.settings == first.settings and shipped.n_previous == first.n_previous
+    first.settings = type(first.settings)(n_rings=16)
+    with pytest.raises(CheckpointError, match="the refining model encodes"):
+        factories.translation_refiner(load_config(None, {}).model, first)
 
 
 def test_results_folder_is_complete_and_consistent(drive, tmp_path, monkeypatch):
@@ -180,6 +227,7 @@ def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
             return super().push(image)
 
     monkeypatch.setattr(factories, "translation_model", lambda cfg: Interrupting(gt))
+    monkeypatch.setattr(factories, "translation_refiner", lambda cfg, first: None)
     summary = Mapper(load_config(), log, tmp_path).run()
     assert summary.interrupted and summary.scans == 12
     assert read_kitti_poses(tmp_path / "poses_kitti.txt").shape == (12, 4, 4)

@@ -18,7 +18,11 @@ pytestmark = pytest.mark.skipif(not SHIPPED.is_file(), reason=f"{SHIPPED} not pr
 
 
 def test_shipped_checkpoints_load_without_pickled_objects():
-    for path, kinds in ((SHIPPED, ("t", "Rt")), (factories.SHIPPED_ROTATION, ("R",))):
+    for path, kinds in (
+        (SHIPPED, ("t", "Rt")),
+        (factories.SHIPPED_ROTATION, ("R",)),
+        (factories.SHIPPED_REFINER, ("t",)),
+    ):
         blob = torch.load(path, map_location="cpu", weights_only=True)
         assert "optimizer" not in blob  # stripped for shipping
         ckpt = load_checkpoint(path)
@@ -57,6 +61,35 @@ def test_shipped_model_reads_the_speed_of_a_simulated_drive(step_m):
         assert cov.shape == (3, 3) and np.all(np.linalg.eigvalsh(cov) > 0)
         pred.append(t[0])
     assert abs(np.mean(pred) / step_m - 1.0) < 0.25, pred
+
+
+@pytest.mark.parametrize("error_m", [-0.15, 0.15])
+def test_shipped_refiner_takes_back_most_of_an_error_in_the_first_estimate(error_m):
+    """Known answer: a straight urban drive at 10 m/s (a world seed no training drive used),
+    the older frames warped by a forward step 0.15 m too short or too long; the refined step
+    must be at least twice as close to the true 1.0 m as the estimate it was given."""
+    from cnnslam.lidar.sensors import get_sensor
+    from cnnslam.nn.models import refine_translations
+    from cnnslam.simulation.lidar import LidarSimulator
+    from cnnslam.simulation.motion import Trajectory
+    from cnnslam.simulation.world import World
+
+    T = np.tile(np.eye(4), (40, 1, 1))
+    T[:, 0, 3], T[:, 2, 3] = np.arange(40), 1.73
+    traj = Trajectory(T, 0.1)
+    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=434343))
+    refiner = TranslationModel.load(factories.SHIPPED_REFINER, threads=1)
+    enc = refiner.encoder()
+    rng = np.random.default_rng(1)
+    errors = []
+    for t0 in (1.0, 2.0, 3.0):
+        times = t0 + 0.1 * np.arange(refiner.n_previous + 1)
+        frames = np.stack([enc.encode_scan(lidar.scan(traj, t, 0, rng)) for t in times])
+        steps = np.tile(np.eye(4), (len(times), 1, 1))
+        steps[1:, 0, 3] = 1.0 + error_m
+        refined = refine_translations(refiner, frames, steps)
+        errors.append(refined[-1, 0, 3] - 1.0)
+    assert abs(np.mean(errors)) < abs(error_m) / 2, errors
 
 
 @pytest.mark.parametrize("yaw_deg", [-2.0, 1.0])

@@ -3,6 +3,7 @@
 
 import csv
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,8 +11,8 @@ import torch
 
 from cnnslam.errors import ConfigError
 from cnnslam.geometry import make_pose, rot_z
-from cnnslam.lidar.encoding import Encoder, scaled_world
-from cnnslam.nn.models import TranslationModel
+from cnnslam.lidar.encoding import Encoder, scaled_world, warp_older
+from cnnslam.nn.models import TranslationModel, refine_translations
 from cnnslam.training import datasets, load_train_config, train
 from cnnslam.types import GroundTruth, Scan
 
@@ -789,3 +790,92 @@ def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     bad["optim"]["distance_weight_m"] = 0.2
     with pytest.raises(ConfigError, match="translation output"):
         train(bad)
+
+
+def test_refining_samples_warp_the_older_frames_by_an_erring_estimate():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(6, enc, seed=7)
+    ref = datasets.Refine(enc, np.array([0.05, 0.02, 0.02]), rel=0.05)
+    ds = datasets.PairDataset([seq], 2, "t", np.ones(3), seed=3, refine=ref)
+    f = 4
+    motion = seq.motion[f - 1 : f + 1]
+    frames = np.asarray(seq.images[f - 2 : f + 1], dtype=np.float32)
+    # No error: the older frames warped by the true motion, nothing left to read.
+    d = ds._draw(0, f)
+    d["warp"] = np.zeros((2, 3))
+    x, y = ds._sample(0, f, d)
+    np.testing.assert_array_equal(y.numpy(), np.zeros(3))
+    np.testing.assert_allclose(x.numpy(), warp_older(enc, frames, motion), atol=1e-6)
+    # An estimate e too far: the motion left is -R^T e, in the current frame's axes.
+    e = np.array([[0.0, 0.0, 0.0], [0.10, -0.04, 0.02]])
+    d["warp"] = e
+    x, y = ds._sample(0, f, d)
+    R = motion[-1][:3, :3]
+    np.testing.assert_allclose(y.numpy(), -R.T @ e[1], atol=1e-6)
+    est = np.array(motion)
+    est[1, :3, 3] += e[1]
+    np.testing.assert_allclose(x.numpy(), warp_older(enc, frames, est), atol=1e-6)
+    # The drawn errors: a share of the step plus noise; validation draws the same every time.
+    t = seq.motion[f - 1 : f + 1, :3, 3]
+    draws = np.array([ref.draw(np.random.default_rng(k), t) for k in range(2000)])
+    want = np.sqrt((0.05 * t) ** 2 + np.array([0.05, 0.02, 0.02]) ** 2)  # (2, 3)
+    np.testing.assert_allclose(draws.std(axis=0), want, rtol=0.1)
+    # One share of the step for the whole sample: the steps' errors along x go together.
+    shared = (0.05**2 * t[0, 0] * t[1, 0]) / (want[0, 0] * want[1, 0])
+    assert np.corrcoef(draws[:, 0, 0], draws[:, 1, 0])[0, 1] == pytest.approx(shared, abs=0.06)
+    va = datasets.PairDataset([seq], 2, "t", np.ones(3), seed=3, refine=replace(ref, fixed=True))
+    np.testing.assert_array_equal(va[1][1].numpy(), va[1][1].numpy())
+    assert not np.array_equal(ds[1][1].numpy(), ds[1][1].numpy())
+    with pytest.raises(ConfigError, match="translation only"):
+        datasets.PairDataset([seq], 2, "Rt", np.ones(6), refine=ref)
+
+
+def test_training_a_refiner_and_its_config_errors(tmp_path):
+    cfg = _cfg(
+        tmp_path,
+        data={"refine_sigma_m": [0.05, 0.02, 0.02], "refine_rel": 0.05},
+        optim={"epochs": 1, "loss": "mse", "max_steps_per_epoch": 2},
+    )
+    s = train(cfg)
+    assert np.isfinite(s["history"][0]["train_loss"]) and np.isfinite(s["history"][0]["val_loss"])
+    with pytest.raises(ConfigError, match="consecutive frames in order"):
+        train(_cfg(tmp_path, data={"refine_sigma_m": [0.05] * 3, "augment_max_stride": 2}))
+    with pytest.raises(ConfigError, match="needs data.refine_sigma_m"):
+        train(_cfg(tmp_path, data={"refine_rel": 0.05}))
+    with pytest.raises(ConfigError, match="refine_sigma_m"):
+        train(_cfg(tmp_path, data={"refine_sigma_m": [0.05, 0.02]}))
+
+
+class _ConstantRefiner:
+    """Reads the same motion left from any frames, and records what it was shown."""
+
+    n_previous = 2
+
+    def __init__(self, enc, u):
+        self.enc, self.u, self.seen = enc, np.asarray(u), []
+
+    def encoder(self):
+        return self.enc
+
+    def predict(self, frames):
+        self.seen.append(frames)
+        return self.u, np.eye(3)
+
+
+def test_refined_translations_add_the_motion_left_in_time_order():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(6, enc, seed=8)
+    est = np.array(seq.motion)
+    est[:, :3, :3] = rot_z(0.02)  # each step turns, so R u differs from u
+    u = np.array([0.03, -0.01, 0.0])
+    ref = _ConstantRefiner(enc, u)
+    out = refine_translations(ref, seq.images, est, iterations=2)
+    np.testing.assert_array_equal(out[:2], est[:2])  # fewer than N previous frames: kept
+    np.testing.assert_allclose(out[2:, :3, 3], est[2:, :3, 3] + 2 * (rot_z(0.02) @ u), atol=1e-12)
+    np.testing.assert_array_equal(out[:, :3, :3], est[:, :3, :3])
+    assert len(ref.seen) == 2 * (len(est) - 2)
+    # The last frame's second pass sees the older frames warped by the refined estimates.
+    frames = np.asarray(seq.images[-3:], dtype=np.float32)
+    once = out[-2:].copy()
+    once[1, :3, 3] -= rot_z(0.02) @ u
+    np.testing.assert_allclose(ref.seen[-1], warp_older(enc, frames, once), atol=1e-6)

@@ -40,6 +40,8 @@ from benchmark import (  # noqa: E402
     ROOT,
     TEST_SEQUENCES,
     cnn_r_gt_translation,
+    compose,
+    encoded,
     ground_truth,
     run_cnn_t_gt_rotation,
 )
@@ -47,7 +49,7 @@ from benchmark import (  # noqa: E402
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
 from cnnslam.lidar.encoding import scaled_world  # noqa: E402
 from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
-from cnnslam.nn.models import RotationModel, TranslationModel  # noqa: E402
+from cnnslam.nn.models import RotationModel, TranslationModel, refine_translations  # noqa: E402
 
 
 def logs(args) -> tuple[list[tuple[str, Path, Path]], int]:
@@ -167,6 +169,11 @@ def main() -> None:
         "--stretches", type=int, default=0, metavar="K",
         help="CNN-t: each log's path ratio, mean step and grade in K equal runs of frames",
     )  # fmt: skip
+    ap.add_argument(
+        "--refine", metavar="CKPT",
+        help="CNN-t: each translation refined by this network on frames warped by the estimate",
+    )  # fmt: skip
+    ap.add_argument("--refine-iterations", type=int, default=1, metavar="K")
     args = ap.parse_args()
     if args.stretches < 0:
         raise SystemExit(f"--stretches: a number of runs >= 0, found {args.stretches}")
@@ -181,6 +188,9 @@ def main() -> None:
     model = TranslationModel.load(args.checkpoint, threads=args.threads, mirror=args.mirror)
     if args.world_scale != 1.0:
         model = ScaledWorld(model, args.world_scale)
+    refiner = None
+    if args.refine:
+        refiner = TranslationModel.load(args.refine, threads=args.threads)
     results, steps, runs_of = [], [], []
     head = ("seq", "scans", "t_err %", "r_err", "len ratio", "frame err m", "bias x y z m", "drift")
     widths = (w, 6, 8, 7, 9, 11, 22, 6)
@@ -188,6 +198,11 @@ def main() -> None:
     for s, log, cache in rows:
         gt = ground_truth(log, None)
         est = run_cnn_t_gt_rotation(log, model, gt, cache).poses
+        if refiner is not None:
+            steps_est = np.concatenate([np.eye(4)[None], np.linalg.inv(est[:-1]) @ est[1:]])
+            images = encoded(log, refiner, cache, len(gt))
+            steps_est = refine_translations(refiner, images, steps_est, args.refine_iterations)
+            est = compose(steps_est[1:, :3, 3], steps_est[1:, :3, :3])
         k = kitti_odometry_error(gt, est)
         results.append(k)
         step_gt = np.linalg.inv(gt[:-1]) @ gt[1:]

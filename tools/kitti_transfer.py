@@ -2,10 +2,12 @@
 """How well the simulator transfers: CNN-t on the two real KITTI scans against their ground truth.
 
 .venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir KITTI_SEQUENCE_DIR]
-    [--intensity-scales 0 0.5 2]
+    [--intensity-scales 0 0.5 2] [--refine CKPT]
 
 --intensity-scales: the estimate again with the intensity channel of both scans scaled, which
 shows how much of it the network reads from the reflectance (the simulator's is not KITTI's).
+--refine: the estimate refined (nn.models.refine_translations) on the older scan warped by it and
+the true rotation; with two scans the older one also stands in for the frame before it.
 """
 
 from __future__ import annotations
@@ -15,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from cnnslam.factories import SHIPPED_TRANSLATION
-from cnnslam.geometry import inv_pose
+from cnnslam.factories import SHIPPED_REFINER, SHIPPED_TRANSLATION
+from cnnslam.geometry import inv_pose, make_pose
 from cnnslam.io.kitti import KittiOdometryReader
-from cnnslam.nn.models import TranslationModel
+from cnnslam.nn.models import TranslationModel, refine_translations
 
 DEFAULT_SEQ = Path(__file__).resolve().parents[1].parent / "shared/data/kitti_odometry/sequences/00"
 
@@ -28,6 +30,7 @@ def main() -> None:
     ap.add_argument("--model", type=Path, default=SHIPPED_TRANSLATION)
     ap.add_argument("--seq-dir", type=Path, default=DEFAULT_SEQ)
     ap.add_argument("--intensity-scales", type=float, nargs="*", default=[], metavar="S")
+    ap.add_argument("--refine", type=Path, nargs="?", const=SHIPPED_REFINER, metavar="CKPT")
     args = ap.parse_args()
     reader = KittiOdometryReader(args.seq_dir)
     scans = list(reader)[:2]
@@ -46,6 +49,15 @@ def main() -> None:
     print(f"{'CNN sigma':12}" + "".join(f"{v:10.3f}" for v in sigma))
     err = np.linalg.norm(t - t_gt)
     print(f"error {err:.3f} m ({100 * err / np.linalg.norm(t_gt):.1f} % of the step)")
+    if args.refine:
+        refiner = TranslationModel.load(args.refine, threads=2)
+        steps = np.tile(np.eye(4), (refiner.n_previous + 1, 1, 1))
+        steps[-1] = make_pose((inv_pose(gt.T[0]) @ gt.T[1])[:3, :3], t)
+        frames = np.stack([a] * refiner.n_previous + [b])
+        t2 = refine_translations(refiner, frames, steps)[-1, :3, 3]
+        print(f"{'refined':12}" + "".join(f"{v:10.3f}" for v in (*t2, np.linalg.norm(t2))))
+        err = np.linalg.norm(t2 - t_gt)
+        print(f"refined error {err:.3f} m ({100 * err / np.linalg.norm(t_gt):.1f} % of the step)")
     for k in args.intensity_scales:
         a2, b2 = a.copy(), b.copy()
         a2[2] *= k

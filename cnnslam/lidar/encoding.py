@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from cnnslam.errors import InputError
-from cnnslam.geometry import rot_x, rot_y, rot_z
+from cnnslam.geometry import inv_pose, rot_x, rot_y, rot_z
 from cnnslam.types import Scan
 
 log = logging.getLogger(__name__)
@@ -124,6 +124,37 @@ class Encoder:
         out[2] = np.bincount(flat, weights=intensity, minlength=size) * inv
         out = out.reshape(N_CHANNELS, rows, cols)
         return fill_rows(out, filled.reshape(rows, cols))
+
+    def warp(self, m: np.ndarray, T: np.ndarray) -> np.ndarray:
+        """The matrix m [3, rings, cols] seen from another pose: each cell taken as one point
+        (the middle bearing of its cone, its mean depth and height, its intensity, its ring),
+        moved by T (4x4, this frame's points into the new frame) and encoded again. A ring
+        without points stays empty. The refining CNN-t reads what is left of the motion from
+        older frames warped by an estimate (nn.models.refine_translations)."""
+        s = self.settings
+        m = np.asarray(m, dtype=np.float32)
+        cols = s.cols
+        if m.shape != self.shape:
+            raise ValueError(f"expected a matrix {self.shape}, got {m.shape}")
+        used = ~(m == 0).all(axis=(0, 2))
+        r = np.repeat(np.nonzero(used)[0], cols)
+        c = np.tile(np.arange(cols), int(used.sum()))
+        az = (c + 0.5) * (2 * np.pi / cols) - np.pi
+        depth = np.exp(m[1][r, c].astype(np.float64))
+        p = np.stack([depth * np.cos(az), depth * np.sin(az), m[0][r, c] * s.height_norm_m], 1)
+        T = np.asarray(T, dtype=np.float64)
+        return self.encode(p @ T[:3, :3].T + T[:3, 3], m[2][r, c], r)
+
+
+def warp_older(encoder: Encoder, frames: np.ndarray, motion: np.ndarray) -> np.ndarray:
+    """frames [N+1, 3, rings, cols] (current last) with the older ones warped into the current
+    frame by the step motions (N, 4, 4) (motion k: frame n-N+k in the one before)."""
+    out = np.array(frames, dtype=np.float32)
+    T = np.eye(4)
+    for k in range(1, len(motion) + 1):  # the pose of the current frame in frame n-k
+        T = motion[-k] @ T
+        out[-1 - k] = encoder.warp(frames[-1 - k], inv_pose(T))
+    return out
 
 
 def fill_rows(m: np.ndarray, filled: np.ndarray) -> np.ndarray:

@@ -23,7 +23,13 @@ import torch
 
 from cnnslam.errors import CheckpointError
 from cnnslam.geometry import matrix_to_rpy, rpy_to_matrix, so3_exp
-from cnnslam.lidar.encoding import MIRROR_SIGN, Encoder, EncoderSettings, rotated_encodings
+from cnnslam.lidar.encoding import (
+    MIRROR_SIGN,
+    Encoder,
+    EncoderSettings,
+    rotated_encodings,
+    warp_older,
+)
 from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
@@ -141,6 +147,25 @@ class TranslationModel(_RegressionModel):
         """Next frame [3, rings, cols] -> (t, cov); None for the first frame of a sequence."""
         out = self._raw_push(image)
         return None if out is None else (out[0], np.diag(out[1]))
+
+
+def refine_translations(
+    refiner: TranslationModel, images, motions: np.ndarray, iterations: int = 1
+) -> np.ndarray:
+    """Step motions (F, 4, 4) of frames 0..F-1 (motion f: frame f in f-1; rotations known)
+    with each translation refined, in time order, by a network trained on warped samples
+    (training.datasets.Refine): the older frames warped into frame f by the estimates so far,
+    the network reads the motion left, u, and t becomes t + R u. Frames with fewer than N
+    previous frames keep their estimate."""
+    est = np.array(motions, dtype=np.float64)
+    enc = refiner.encoder()
+    n = refiner.n_previous
+    for f in range(n, len(est)):
+        frames = np.asarray(images[f - n : f + 1], dtype=np.float32)
+        for _ in range(iterations):
+            u, _ = refiner.predict(warp_older(enc, frames, est[f - n + 1 : f + 1]))
+            est[f, :3, 3] += est[f, :3, :3] @ u
+    return est
 
 
 class RotationModel(_RegressionModel):

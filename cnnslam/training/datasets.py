@@ -37,6 +37,7 @@ from cnnslam.lidar.encoding import (
     mirror_columns,
     rotated_encodings,
     scaled_world,
+    warp_older,
 )
 from cnnslam.nn.regression import OUTPUTS
 
@@ -368,6 +369,7 @@ class PairDataset(Dataset):
         intensity_gain: float = 1.0,
         intensity_drop_prob: float = 0.0,
         world_scale: float = 1.0,
+        refine: Refine | None = None,
     ) -> None:
         if intensity_gain < 1.0 or not 0.0 <= intensity_drop_prob <= 1.0:
             raise ConfigError("intensity gain must be >= 1 and its drop probability in [0, 1]")
@@ -388,13 +390,22 @@ class PairDataset(Dataset):
         self.intensity_drop_prob = intensity_drop_prob
         self.log_world = np.log(world_scale)
         self.rng = np.random.default_rng(seed)
+        self.seed = seed
+        self.refine = refine
+        if refine is not None and kind != "t":
+            raise ConfigError(f"a refining network regresses the translation only, not {kind}")
 
     def __len__(self) -> int:
         return len(self.index)
 
     def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
         i, f = self.index[k]
-        return self._sample(i, f, self._draw(i, f))
+        d = self._draw(i, f)
+        if self.refine is not None:
+            # Validation draws the same warps every epoch.
+            rng = np.random.default_rng((self.seed, k)) if self.refine.fixed else self.rng
+            d["warp"] = self.refine.draw(rng, self.targets[i][f - self.n + 1 : f + 1, :3])
+        return self._sample(i, f, d)
 
     def speeds(self) -> np.ndarray:
         """The distance of each sample's motion (m, one stride; a run: its first sample)."""
@@ -439,7 +450,10 @@ class PairDataset(Dataset):
         stride = d["stride"]
         first = f - self.n * stride
         frames = np.array(self.seqs[i].images[first : f + 1 : stride], dtype=np.float32)
-        if stride == 1:
+        if d.get("warp") is not None:
+            motion = self.seqs[i].motion[f - self.n + 1 : f + 1]
+            frames, target = self.refine.warp(frames, motion, d["warp"])
+        elif stride == 1:
             target = self.targets[i][f].copy()
         else:
             T = self.poses[i]
@@ -464,6 +478,35 @@ class PairDataset(Dataset):
             target = np.r_[target[:3] * d["world"], target[3:]]
         y = (target[self.cols] * self.scale).astype(np.float32)
         return torch.from_numpy(frames), torch.from_numpy(y)
+
+
+@dataclass
+class Refine:
+    """Samples for the refining CNN-t: the older frames warped (Encoder.warp) into the current
+    frame by the true motions plus an error, true rotation and translation t + e, with
+    e = s t + g, s ~ N(0, rel) once per sample (a scene read long or short) and g ~ N(0, sigma_m)
+    per step and axis. The target is the motion left: the translation of the current frame in
+    the warped previous one, u = R^T (t - t'); the estimate refined is t' + R u."""
+
+    encoder: Encoder
+    sigma_m: np.ndarray  # (3,) per axis
+    rel: float = 0.0
+    fixed: bool = False  # the same draw for a sample every time (validation)
+
+    def draw(self, rng: np.random.Generator, t: np.ndarray) -> np.ndarray:
+        """Errors (N, 3) of the N step translations t (N, 3), oldest first."""
+        s = rng.normal(0.0, self.rel) if self.rel > 0 else 0.0
+        return s * t + rng.normal(0.0, 1.0, t.shape) * self.sigma_m
+
+    def warp(self, frames: np.ndarray, motion: np.ndarray, err: np.ndarray):
+        """frames [N+1, 3, rings, cols] (current last), their N step motions (N, 4, 4) and the
+        errors of their translations -> the warped frames and the 6-vector target."""
+        est = np.array(motion, dtype=np.float64)
+        est[:, :3, 3] += err
+        out = warp_older(self.encoder, frames, est)
+        R = motion[-1][:3, :3]
+        u = R.T @ (motion[-1][:3, 3] - est[-1][:3, 3])
+        return out, np.r_[u, 0.0, 0.0, 0.0]
 
 
 class WindowDataset(PairDataset):

@@ -17,6 +17,7 @@ import logging
 import math
 import random
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Literal
 
@@ -42,6 +43,7 @@ from cnnslam.training.datasets import (
     ENCODED_SUFFIX,
     Clouds,
     PairDataset,
+    Refine,
     Sequence,
     TiltClassDataset,
     WindowDataset,
@@ -112,6 +114,11 @@ class DataSection(_Section):
     # Encoded sets at k times encoding.resolution_deg are read with each column repeated k
     # times (a network of column_stride k grown from a coarse one reads them as that one did).
     upsample_coarse: bool = False
+    # Set (regression, kind t): train the refining CNN-t. The older frames of each sample are
+    # warped into the current one by the true motion with an error (datasets.Refine): per axis
+    # N(0, refine_sigma_m) metres a step plus refine_rel times the step, one draw a sample.
+    refine_sigma_m: list[float] | None = Field(None, min_length=3, max_length=3)
+    refine_rel: float = Field(0.0, ge=0.0)
     # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
     # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
     drift_window: int = Field(1, ge=1)
@@ -521,6 +528,7 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
             f"{d.drift_window}"
         )
     kw = {"window": d.drift_window} if d.drift_window > 1 else {}
+    refine = _refine(d, enc)
     tr = (WindowDataset if kw else PairDataset)(
         train_seqs,
         n,
@@ -534,10 +542,26 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         intensity_gain=d.augment_intensity_gain,
         intensity_drop_prob=d.augment_intensity_drop_prob,
         world_scale=d.augment_world_scale,
+        refine=refine,
         **kw,
     )
-    va = PairDataset(val_seqs, n, kind, scale)
+    va = PairDataset(
+        val_seqs, n, kind, scale, seed=cfg.seed, refine=refine and replace(refine, fixed=True)
+    )
     return tr, va
+
+
+def _refine(d: DataSection, enc: Encoder) -> Refine | None:
+    if d.refine_sigma_m is None:
+        if d.refine_rel > 0:
+            raise ConfigError("data.refine_rel needs data.refine_sigma_m")
+        return None
+    if d.augment_max_stride > 1 or d.augment_reverse_prob > 0 or d.drift_window > 1:
+        raise ConfigError(
+            "data.refine_sigma_m: the refining samples are consecutive frames in order "
+            "(augment_max_stride 1, augment_reverse_prob 0, drift_window 1)"
+        )
+    return Refine(enc, np.asarray(d.refine_sigma_m, dtype=np.float64), d.refine_rel)
 
 
 @torch.no_grad()
