@@ -7,6 +7,10 @@
 #   cnnslam train configs/train/refine_t_n2.yaml                             # this
 #   tools/eval_checkpoint.py cnnslam/weights/cnn_t.pt --refine runs/refine-t-n2/ema.pt \
 #       --data data/sim-long data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run in session 31 (10 epochs of 356-628 s, 76 min, evaluations beside it): the six logs, the
+# shipped CNN-t refined by the moving average after epochs 4-10, 1.60/1.19/1.09/1.20/1.28/1.30/
+# 1.20 % (unrefined 1.30), the float16 export 1.22 %; frame error 0.040-0.047 m against
+# 0.050-0.058. The 300-scan logs 1.21 % (1.68). Shipped as cnnslam/weights/cnn_t_refine.pt.
 network:
   kind: t
   n_previous: 2
