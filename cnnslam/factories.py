@@ -58,7 +58,8 @@ def translation_refiner(cfg: ModelConfig, first):
     if refiner.settings != first.settings:
         raise CheckpointError(
             f"{path}: the refining model encodes {refiner.settings.to_dict()}, the translation "
-            f"model {first.settings.to_dict()}"
+            f"model {first.settings.to_dict()} (set model.refine_checkpoint to a refiner of "
+            "that encoding, or model.refine: false)"
         )
     return refiner
 

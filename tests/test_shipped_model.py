@@ -17,6 +17,19 @@ SHIPPED = factories.SHIPPED_TRANSLATION
 pytestmark = pytest.mark.skipif(not SHIPPED.is_file(), reason=f"{SHIPPED} not present")
 
 
+def _drive(T: np.ndarray, seed: int):
+    """The HDL-64E's scan at time t (s) of a drive along poses T, 0.1 s apart, through an urban
+    world of the given seed: scans(t, rng)."""
+    from cnnslam.lidar.sensors import get_sensor
+    from cnnslam.simulation.lidar import LidarSimulator
+    from cnnslam.simulation.motion import Trajectory
+    from cnnslam.simulation.world import World
+
+    traj = Trajectory(T, 0.1)
+    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=seed))
+    return lambda t, rng: lidar.scan(traj, t, 0, rng)
+
+
 def test_shipped_checkpoints_load_without_pickled_objects():
     for path, kinds in (
         (SHIPPED, ("t", "Rt")),
@@ -40,23 +53,16 @@ def test_shipped_model_reads_the_speed_of_a_simulated_drive(step_m):
     """Known answer: a straight urban drive (a world seed no training drive used) at 4 or
     16 m/s; the shipped CNN-t must find the 0.4 / 1.6 m between sweeps to within 25 %, which
     no constant guess can do for both."""
-    from cnnslam.lidar.sensors import get_sensor
-    from cnnslam.simulation.lidar import LidarSimulator
-    from cnnslam.simulation.motion import Trajectory
-    from cnnslam.simulation.world import World
-
     T = np.tile(np.eye(4), (40, 1, 1))
     T[:, 0, 3], T[:, 2, 3] = step_m * np.arange(40), 1.73
-    traj = Trajectory(T, 0.1)
-    sensor = get_sensor("hdl64e")
-    lidar = LidarSimulator(sensor, World("urban", traj.path(1.0, 1.73), seed=424242))
+    scans = _drive(T, seed=424242)
     t_model = TranslationModel.load(SHIPPED, threads=1)
     enc = t_model.encoder()
     rng = np.random.default_rng(0)
     pred = []
     for t0 in (1.0, 2.0, 3.0):
         times = t0 + 0.1 * np.arange(t_model.n_previous + 1)  # N previous frames, then current
-        frames = np.stack([enc.encode_scan(lidar.scan(traj, t, 0, rng)) for t in times])
+        frames = np.stack([enc.encode_scan(scans(t, rng)) for t in times])
         t, cov = t_model.predict(frames)
         assert cov.shape == (3, 3) and np.all(np.linalg.eigvalsh(cov) > 0)
         pred.append(t[0])
@@ -68,23 +74,18 @@ def test_shipped_refiner_takes_back_most_of_an_error_in_the_first_estimate(error
     """Known answer: a straight urban drive at 10 m/s (a world seed no training drive used),
     the older frames warped by a forward step 0.15 m too short or too long; the refined step
     must be at least twice as close to the true 1.0 m as the estimate it was given."""
-    from cnnslam.lidar.sensors import get_sensor
     from cnnslam.nn.models import refine_translations
-    from cnnslam.simulation.lidar import LidarSimulator
-    from cnnslam.simulation.motion import Trajectory
-    from cnnslam.simulation.world import World
 
     T = np.tile(np.eye(4), (40, 1, 1))
     T[:, 0, 3], T[:, 2, 3] = np.arange(40), 1.73
-    traj = Trajectory(T, 0.1)
-    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=434343))
+    scans = _drive(T, seed=434343)
     refiner = TranslationModel.load(factories.SHIPPED_REFINER, threads=1)
     enc = refiner.encoder()
     rng = np.random.default_rng(1)
     errors = []
     for t0 in (1.0, 2.0, 3.0):
         times = t0 + 0.1 * np.arange(refiner.n_previous + 1)
-        frames = np.stack([enc.encode_scan(lidar.scan(traj, t, 0, rng)) for t in times])
+        frames = np.stack([enc.encode_scan(scans(t, rng)) for t in times])
         steps = np.tile(np.eye(4), (len(times), 1, 1))
         steps[1:, 0, 3] = 1.0 + error_m
         refined = refine_translations(refiner, frames, steps)
@@ -99,22 +100,17 @@ def test_shipped_rotation_model_reads_the_turn_of_a_simulated_drive(yaw_deg):
     within 25 %, with a proper rotation and covariance. The first session's CNN-Rt reads
     -1.6 deg for a -3 deg turn."""
     from cnnslam.geometry import make_pose, rot_z, so3_log
-    from cnnslam.lidar.sensors import get_sensor
-    from cnnslam.simulation.lidar import LidarSimulator
-    from cnnslam.simulation.motion import Trajectory
-    from cnnslam.simulation.world import World
 
     T = [make_pose(t=[0.0, 0.0, 1.73])]
     for _ in range(39):
         T.append(T[-1] @ make_pose(rot_z(np.radians(yaw_deg)), [1.0, 0.0, 0.0]))
-    traj = Trajectory(np.stack(T), 0.1)
-    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=434343))
+    scans = _drive(np.stack(T), seed=434343)
     r_model = RotationModel.load(factories.SHIPPED_ROTATION, threads=1)
     enc = r_model.encoder()
     rng = np.random.default_rng(0)
     yaws = []
     for t0 in (1.0, 2.0, 3.0):
-        pair = np.stack([enc.encode_scan(lidar.scan(traj, t, 0, rng)) for t in (t0, t0 + 0.1)])
+        pair = np.stack([enc.encode_scan(scans(t, rng)) for t in (t0, t0 + 0.1)])
         R, R_cov = r_model.predict(pair)
         assert np.allclose(R @ R.T, np.eye(3), atol=1e-6) and np.all(np.diag(R_cov) > 0)
         yaws.append(np.degrees(so3_log(R)[2]))
