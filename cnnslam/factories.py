@@ -19,14 +19,15 @@ SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_r.pt"
 SHIPPED_REFINER = WEIGHTS_DIR / "cnn_t_refine.pt"
 
 
-def _checkpoint(path: str | None, shipped: Path, what: str) -> Path:
+TRAIN_ONE = " or --model, or train one with `cnnslam train configs/train/default.yaml`"
+
+
+def _checkpoint(path: str | None, shipped: Path, what: str, key: str, fix: str = TRAIN_ONE):
+    """The configured checkpoint, or the shipped one; a CheckpointError saying which config key
+    to set when the file is not there."""
     p = Path(path) if path else shipped
     if not p.is_file():
-        where = "model.checkpoint" if what == "translation" else "model.rotation_checkpoint"
-        raise CheckpointError(
-            f"{p}: no {what} model there (set {where} or --model, or train one with "
-            f"`cnnslam train configs/train/default.yaml`)"
-        )
+        raise CheckpointError(f"{p}: no {what} model there (set {key}{fix})")
     return p
 
 
@@ -35,7 +36,7 @@ def translation_model(cfg: ModelConfig):
     from cnnslam.nn.models import TranslationModel
 
     return TranslationModel.load(
-        _checkpoint(cfg.checkpoint, SHIPPED_TRANSLATION, "translation"),
+        _checkpoint(cfg.checkpoint, SHIPPED_TRANSLATION, "translation", "model.checkpoint"),
         threads=cfg.threads,
         mirror=cfg.mirror_average,
     )
@@ -48,18 +49,20 @@ def translation_refiner(cfg: ModelConfig, first):
 
     if not cfg.refine:
         return None
-    path = Path(cfg.refine_checkpoint) if cfg.refine_checkpoint else SHIPPED_REFINER
-    if not path.is_file():
-        raise CheckpointError(
-            f"{path}: no refining translation model there (set model.refine_checkpoint, or "
-            "model.refine: false)"
-        )
+    off = ", or model.refine: false"
+    path = _checkpoint(
+        cfg.refine_checkpoint,
+        SHIPPED_REFINER,
+        "refining translation",
+        "model.refine_checkpoint",
+        off,
+    )
     refiner = TranslationModel.load(path, threads=cfg.threads)
     if refiner.settings != first.settings:
         raise CheckpointError(
             f"{path}: the refining model encodes {refiner.settings.to_dict()}, the translation "
             f"model {first.settings.to_dict()} (set model.refine_checkpoint to a refiner of "
-            "that encoding, or model.refine: false)"
+            f"that encoding{off})"
         )
     return refiner
 
@@ -69,7 +72,9 @@ def rotation_model(cfg: ModelConfig):
     from cnnslam.nn.models import RotationModel
 
     return RotationModel.load(
-        _checkpoint(cfg.rotation_checkpoint, SHIPPED_ROTATION, "rotation"),
+        _checkpoint(
+            cfg.rotation_checkpoint, SHIPPED_ROTATION, "rotation", "model.rotation_checkpoint"
+        ),
         threads=cfg.threads,
         mirror=cfg.mirror_average,
     )

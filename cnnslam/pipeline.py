@@ -166,7 +166,10 @@ class Mapper:
         T_prev = np.eye(4)
         self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
         self._prev_scan = None  # the classifiers' M_{n-1} is encoded from it on demand
-        self._steps: deque[np.ndarray] = deque(maxlen=8)  # the refined step motions
+        # The refined motions of the last N steps, which warp the older frames.
+        self._steps: deque[np.ndarray] = deque(
+            maxlen=self.refiner.n_previous if self.refiner else 1
+        )
         self._store = None
         if self.config.output.write_map:
             self._store = factories.scan_store(self.out_dir, self.config.mapping)
@@ -229,7 +232,7 @@ class Mapper:
         if len(self._steps) < n:
             return t
         frames = np.stack(list(self._recent)[-(n + 1) :])
-        steps = np.concatenate([np.eye(4)[None], np.stack(list(self._steps)[-n:])])
+        steps = np.concatenate([np.eye(4)[None], np.stack(self._steps)])
         refined = refine_translations(self.refiner, frames, steps)[-1]
         self._steps[-1] = refined
         return refined[:3, 3].copy()

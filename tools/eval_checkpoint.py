@@ -47,6 +47,7 @@ from benchmark import (  # noqa: E402
 )
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
+from cnnslam.geometry import step_motions  # noqa: E402
 from cnnslam.lidar.encoding import scaled_world  # noqa: E402
 from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel, refine_translations  # noqa: E402
@@ -199,7 +200,7 @@ def main() -> None:
         gt = ground_truth(log, None)
         est = run_cnn_t_gt_rotation(log, model, gt, cache).poses
         if refiner is not None:
-            steps_est = np.concatenate([np.eye(4)[None], np.linalg.inv(est[:-1]) @ est[1:]])
+            steps_est = step_motions(est)
             images = encoded(log, refiner, cache, len(gt))
             steps_est = refine_translations(refiner, images, steps_est, args.refine_iterations)
             est = compose(steps_est[1:, :3, 3], steps_est[1:, :3, :3])

@@ -39,7 +39,8 @@ def main() -> None:
     enc = model.encoder()
     a, b = (enc.encode_scan(s) for s in scans)
     t, cov = model.predict_pair(a, b)
-    t_gt = (inv_pose(gt.T[0]) @ gt.T[1])[:3, 3]
+    rel = inv_pose(gt.T[0]) @ gt.T[1]
+    t_gt = rel[:3, 3]
     sigma = np.sqrt(np.diag(cov))
     print(f"model: {args.model}")
     print(f"scans: {args.seq_dir} frames {reader.frame_indices[:2]}")
@@ -52,7 +53,7 @@ def main() -> None:
     if args.refine:
         refiner = TranslationModel.load(args.refine, threads=2)
         steps = np.tile(np.eye(4), (refiner.n_previous + 1, 1, 1))
-        steps[-1] = make_pose((inv_pose(gt.T[0]) @ gt.T[1])[:3, :3], t)
+        steps[-1] = make_pose(rel[:3, :3], t)
         frames = np.stack([a] * refiner.n_previous + [b])
         t2 = refine_translations(refiner, frames, steps)[-1, :3, 3]
         print(f"{'refined':12}" + "".join(f"{v:10.3f}" for v in (*t2, np.linalg.norm(t2))))

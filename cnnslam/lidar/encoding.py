@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from cnnslam.errors import InputError
-from cnnslam.geometry import inv_pose, rot_x, rot_y, rot_z
+from cnnslam.geometry import inv_pose, rot_x, rot_y, rot_z, transform_points
 from cnnslam.types import Scan
 
 log = logging.getLogger(__name__)
@@ -133,17 +133,16 @@ class Encoder:
         older frames warped by an estimate (nn.models.refine_translations)."""
         s = self.settings
         m = np.asarray(m, dtype=np.float32)
-        cols = s.cols
         if m.shape != self.shape:
             raise ValueError(f"expected a matrix {self.shape}, got {m.shape}")
+        cols = s.cols
         used = ~(m == 0).all(axis=(0, 2))
         r = np.repeat(np.nonzero(used)[0], cols)
         c = np.tile(np.arange(cols), int(used.sum()))
         az = (c + 0.5) * (2 * np.pi / cols) - np.pi
         depth = np.exp(m[1][r, c].astype(np.float64))
         p = np.stack([depth * np.cos(az), depth * np.sin(az), m[0][r, c] * s.height_norm_m], 1)
-        T = np.asarray(T, dtype=np.float64)
-        return self.encode(p @ T[:3, :3].T + T[:3, 3], m[2][r, c], r)
+        return self.encode(transform_points(np.asarray(T, dtype=np.float64), p), m[2][r, c], r)
 
 
 def warp_older(encoder: Encoder, frames: np.ndarray, motion: np.ndarray) -> np.ndarray:

@@ -342,6 +342,12 @@ def motion_targets(motion: np.ndarray) -> np.ndarray:
     return np.stack([np.r_[m[:3, 3], so3_log(m[:3, :3])] for m in motion])
 
 
+REFINE_IN_ORDER = (
+    "data.refine_sigma_m: the refining samples are consecutive frames in order "
+    "(augment_max_stride 1, augment_reverse_prob 0, drift_window 1)"
+)
+
+
 class PairDataset(Dataset):
     """Samples (frames n-N..n [N+1, 3, rings, cols], target) for the regression networks.
 
@@ -394,6 +400,8 @@ class PairDataset(Dataset):
         self.refine = refine
         if refine is not None and kind != "t":
             raise ConfigError(f"a refining network regresses the translation only, not {kind}")
+        if refine is not None and (self.max_stride > 1 or self.reverse_prob > 0):
+            raise ConfigError(REFINE_IN_ORDER)
 
     def __len__(self) -> int:
         return len(self.index)
@@ -424,7 +432,15 @@ class PairDataset(Dataset):
 
     def _draw(self, i: int, f: int) -> dict:
         """One draw of the augmentations for a sample ending at frame f of sequence i."""
-        d = {"stride": 1, "reverse": False, "shift": 0, "mirror": False, "gain": None, "world": 1.0}
+        d = {
+            "stride": 1,
+            "reverse": False,
+            "shift": 0,
+            "mirror": False,
+            "gain": None,
+            "world": 1.0,
+            "warp": None,  # a refining network's: drawn in __getitem__
+        }
         if self.max_stride > 1:
             d["stride"] = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
         if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
@@ -450,7 +466,7 @@ class PairDataset(Dataset):
         stride = d["stride"]
         first = f - self.n * stride
         frames = np.array(self.seqs[i].images[first : f + 1 : stride], dtype=np.float32)
-        if d.get("warp") is not None:
+        if d["warp"] is not None:
             motion = self.seqs[i].motion[f - self.n + 1 : f + 1]
             frames, target = self.refine.warp(frames, motion, d["warp"])
         elif stride == 1:
@@ -520,6 +536,8 @@ class WindowDataset(PairDataset):
 
     def __init__(self, sequences: list[Sequence], n_previous: int, *args, window: int, **kw):
         super().__init__(sequences, n_previous, *args, **kw)
+        if self.refine is not None:
+            raise ConfigError(REFINE_IN_ORDER)
         if window < 2:
             raise ConfigError(f"drift window must be at least 2 samples, got {window}")
         self.window = window

@@ -556,11 +556,6 @@ def _refine(d: DataSection, enc: Encoder) -> Refine | None:
         if d.refine_rel > 0:
             raise ConfigError("data.refine_rel needs data.refine_sigma_m")
         return None
-    if d.augment_max_stride > 1 or d.augment_reverse_prob > 0 or d.drift_window > 1:
-        raise ConfigError(
-            "data.refine_sigma_m: the refining samples are consecutive frames in order "
-            "(augment_max_stride 1, augment_reverse_prob 0, drift_window 1)"
-        )
     return Refine(enc, np.asarray(d.refine_sigma_m, dtype=np.float64), d.refine_rel)
 
 
