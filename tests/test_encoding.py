@@ -196,6 +196,28 @@ def test_warp_moves_the_cells_as_points_and_keeps_empty_rings():
         enc.warp(c[:, :2], T)
 
 
+def test_warp_by_elevation_gives_each_point_the_ring_of_its_new_elevation():
+    # Hand-computed: flat ground 2 m below the sensor, rings 4, 6 and 8 m away (elevations
+    # -26.6, -18.4, -14.0 deg), seen from 2 m further forward.
+    enc = Encoder(3)
+    az = np.arange(360) - 179.5
+    pts = np.array([_point(a, d, -2.0) for d in (4.0, 6.0, 8.0) for a in az])
+    m = enc.encode(pts, np.full(len(pts), 0.5), np.repeat([0, 1, 2], 360))
+    np.testing.assert_allclose(enc.warp(m, np.eye(4), by_elevation=True), m, atol=1e-6)
+    T = np.eye(4)
+    T[0, 3] = -2.0
+    w = enc.warp(m, T, by_elevation=True)
+    # Ahead, the 6 m ring is now 4 m away, where the lowest ring looks; the 8 m ring, 6 m.
+    # The 4 m ring, now 2 m away at -45 deg, is below every ring: dropped.
+    assert w[1, 0, 180] == pytest.approx(np.log(4.0), abs=1e-3)
+    assert w[1, 1, 180] == pytest.approx(np.log(6.0), abs=1e-3)
+    # Behind, the 4 m ring is 6 m away now, in the middle ring.
+    assert w[1, 1, 0] == pytest.approx(np.log(6.0), abs=1e-3)
+    np.testing.assert_allclose(w[0], -2.0 / 3.0, atol=1e-6)  # the ground stays 2 m down
+    # Kept rings instead: the ring looking 4 m away holds what is 2 m ahead.
+    assert enc.warp(m, T)[1, 0, 180] == pytest.approx(np.log(2.0), abs=1e-3)
+
+
 def test_warp_older_puts_every_older_frame_into_the_current_one():
     enc = Encoder(3)
     xyz, inten, ring = _random_cloud(np.random.default_rng(10), 3000, rings=3)

@@ -86,6 +86,7 @@ class ConstantRefiner:
     """A stand-in for the refining CNN-t: reads the same motion left from any frames."""
 
     n_previous = 2
+    warp_by_elevation = False
 
     def __init__(self, u):
         self.u, self.shapes = np.asarray(u, dtype=np.float64), []

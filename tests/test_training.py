@@ -846,10 +846,71 @@ def test_training_a_refiner_and_its_config_errors(tmp_path):
         train(_cfg(tmp_path, data={"refine_sigma_m": [0.05, 0.02]}))
 
 
+class _ConstantFirstPass:
+    """Streams the same translation for every frame after the first, as push() does."""
+
+    def __init__(self, t):
+        self.t, self.frames = np.asarray(t), 0
+
+    def reset(self):
+        self.frames = 0
+
+    def push(self, image):
+        self.frames += 1
+        return None if self.frames == 1 else (self.t, np.eye(3))
+
+
+def test_first_pass_errors_are_added_to_the_refining_draws():
+    enc = Encoder(16)
+    seq = datasets.synthetic_sequence(6, enc, seed=9)
+    c = np.array([1.2, 0.05, -0.02])
+    err = datasets.first_pass_errors(_ConstantFirstPass(c), seq)
+    np.testing.assert_array_equal(err[0], np.zeros(3))  # the first frame has no step
+    np.testing.assert_allclose(err[1:], c - seq.motion[1:, :3, 3], atol=1e-12)
+    # No Gaussian draw: the older frames are warped by the first pass's own estimates, and the
+    # target is what that pass got wrong on the last step, -R^T e.
+    ref = datasets.Refine(enc, np.zeros(3))
+    ds = datasets.PairDataset([seq], 2, "t", np.ones(3), seed=3, refine=ref, first_pass=[err])
+    f = 4
+    x, y = ds[f - 2]
+    R = seq.motion[f][:3, :3]
+    np.testing.assert_allclose(y.numpy(), -R.T @ err[f], atol=1e-6)
+    est = np.array(seq.motion[f - 1 : f + 1])
+    est[:, :3, 3] = c
+    frames = np.asarray(seq.images[f - 2 : f + 1], dtype=np.float32)
+    np.testing.assert_allclose(x.numpy(), warp_older(enc, frames, est), atol=1e-6)
+    for bad in ({"refine": None}, {"first_pass": [err[:-1]]}):
+        kw = {"refine": ref, "first_pass": [err], **bad}
+        with pytest.raises(ConfigError, match="first-pass errors"):
+            datasets.PairDataset([seq], 2, "t", np.ones(3), **kw)
+
+
+def test_training_a_refiner_on_a_first_pass_and_its_config_errors(tmp_path):
+    first = train(_cfg(tmp_path, optim={"epochs": 1, "max_steps_per_epoch": 2}))["last"]
+    cfg = _cfg(
+        tmp_path / "r",
+        data={"refine_sigma_m": [0.02] * 3, "refine_first_pass": first, "refine_warp": "elevation"},
+        optim={"epochs": 1, "loss": "mse", "max_steps_per_epoch": 2},
+    )
+    s = train(cfg)
+    assert np.isfinite(s["history"][0]["train_loss"]) and np.isfinite(s["history"][0]["val_loss"])
+    # The warp it was trained on travels in the checkpoint, for refine_translations.
+    assert TranslationModel.load(s["last"]).warp_by_elevation
+    assert not TranslationModel.load(first).warp_by_elevation
+    with pytest.raises(ConfigError, match="refine_first_pass needs data.refine_sigma_m"):
+        train(_cfg(tmp_path / "r", data={"refine_first_pass": first}))
+    shipped = "cnnslam/weights/cnn_t.pt"  # 64 rings, the quick worlds 16
+    with pytest.raises(ConfigError, match="refine_first_pass .*cnn_t.pt: it encodes"):
+        train(
+            _cfg(tmp_path / "r", data={"refine_sigma_m": [0.02] * 3, "refine_first_pass": shipped})
+        )
+
+
 class _ConstantRefiner:
     """Reads the same motion left from any frames, and records what it was shown."""
 
     n_previous = 2
+    warp_by_elevation = False
 
     def __init__(self, enc, u):
         self.enc, self.u, self.seen = enc, np.asarray(u), []
@@ -879,3 +940,9 @@ def test_refined_translations_add_the_motion_left_in_time_order():
     once = out[-2:].copy()
     once[1, :3, 3] -= rot_z(0.02) @ u
     np.testing.assert_allclose(ref.seen[-1], warp_older(enc, frames, once), atol=1e-6)
+    # A refiner trained on warps by elevation is shown warps by elevation.
+    ref.warp_by_elevation, ref.seen = True, []
+    out = refine_translations(ref, seq.images, est)
+    first = np.asarray(seq.images[:3], dtype=np.float32)
+    np.testing.assert_allclose(ref.seen[0], warp_older(enc, first, est[1:3], True), atol=1e-6)
+    assert not np.allclose(ref.seen[0], warp_older(enc, first, est[1:3]), atol=1e-3)

@@ -48,6 +48,7 @@ from benchmark import (  # noqa: E402
 
 from cnnslam.evaluation import kitti_odometry_error, kitti_pooled  # noqa: E402
 from cnnslam.geometry import step_motions  # noqa: E402
+from cnnslam.io.trajectory import write_kitti_poses  # noqa: E402
 from cnnslam.lidar.encoding import scaled_world  # noqa: E402
 from cnnslam.nn.checkpoint import load_checkpoint  # noqa: E402
 from cnnslam.nn.models import RotationModel, TranslationModel, refine_translations  # noqa: E402
@@ -175,6 +176,10 @@ def main() -> None:
         help="CNN-t: each translation refined by this network on frames warped by the estimate",
     )  # fmt: skip
     ap.add_argument("--refine-iterations", type=int, default=1, metavar="K")
+    ap.add_argument(
+        "--save-poses", metavar="DIR",
+        help="CNN-t: write each log's estimated poses there, KITTI format (evo_traj kitti)",
+    )  # fmt: skip
     args = ap.parse_args()
     if args.stretches < 0:
         raise SystemExit(f"--stretches: a number of runs >= 0, found {args.stretches}")
@@ -204,6 +209,10 @@ def main() -> None:
             images = encoded(log, refiner, cache, len(gt))
             steps_est = refine_translations(refiner, images, steps_est, args.refine_iterations)
             est = compose(steps_est[1:, :3, 3], steps_est[1:, :3, :3])
+        if args.save_poses:
+            out = Path(args.save_poses) / f"{s.replace('/', '_')}.txt"
+            out.parent.mkdir(parents=True, exist_ok=True)
+            write_kitti_poses(out, est)
         k = kitti_odometry_error(gt, est)
         results.append(k)
         step_gt = np.linalg.inv(gt[:-1]) @ gt[1:]

@@ -125,34 +125,54 @@ class Encoder:
         out = out.reshape(N_CHANNELS, rows, cols)
         return fill_rows(out, filled.reshape(rows, cols))
 
-    def warp(self, m: np.ndarray, T: np.ndarray) -> np.ndarray:
+    def warp(self, m: np.ndarray, T: np.ndarray, by_elevation: bool = False) -> np.ndarray:
         """The matrix m [3, rings, cols] seen from another pose: each cell taken as one point
-        (the middle bearing of its cone, its mean depth and height, its intensity, its ring),
-        moved by T (4x4, this frame's points into the new frame) and encoded again. A ring
-        without points stays empty. The refining CNN-t reads what is left of the motion from
-        older frames warped by an estimate (nn.models.refine_translations)."""
+        (the middle bearing of its cone, its mean depth and height, its intensity), moved by T
+        (4x4, this frame's points into the new frame) and encoded again. A ring without points
+        stays empty. The refining CNN-t reads what is left of the motion from older frames
+        warped by an estimate (nn.models.refine_translations).
+
+        Each point keeps its ring, or with by_elevation goes to the ring whose elevation (the
+        median over its cells in m) is nearest its new one, as the sensor at the new pose would
+        see it; points beyond the outer rings by more than half a ring's spacing are dropped.
+        A ground ring seen 1 m nearer then reads as the lower ring it is in the new frame."""
         s = self.settings
         m = np.asarray(m, dtype=np.float32)
         if m.shape != self.shape:
             raise ValueError(f"expected a matrix {self.shape}, got {m.shape}")
         cols = s.cols
-        used = ~(m == 0).all(axis=(0, 2))
-        r = np.repeat(np.nonzero(used)[0], cols)
-        c = np.tile(np.arange(cols), int(used.sum()))
+        rows = np.nonzero(~(m == 0).all(axis=(0, 2)))[0]
+        r = np.repeat(rows, cols)
+        c = np.tile(np.arange(cols), len(rows))
         az = (c + 0.5) * (2 * np.pi / cols) - np.pi
         depth = np.exp(m[1][r, c].astype(np.float64))
         p = np.stack([depth * np.cos(az), depth * np.sin(az), m[0][r, c] * s.height_norm_m], 1)
-        return self.encode(transform_points(np.asarray(T, dtype=np.float64), p), m[2][r, c], r)
+        q = transform_points(np.asarray(T, dtype=np.float64), p)
+        intensity = m[2][r, c]
+        if by_elevation and len(rows) > 1:
+            elev = np.arctan2(p[:, 2], depth).reshape(len(rows), cols)
+            table = np.median(elev, axis=1)
+            order = np.argsort(table)
+            e, ring = table[order], rows[order]
+            new = np.arctan2(q[:, 2], np.hypot(q[:, 0], q[:, 1]))
+            j = np.clip(np.searchsorted(e, new), 1, len(e) - 1)
+            j = np.where(new - e[j - 1] < e[j] - new, j - 1, j)
+            half = 0.5 * np.median(np.diff(e))
+            ok = (new > e[0] - half) & (new < e[-1] + half)
+            q, intensity, r = q[ok], intensity[ok], ring[j[ok]]
+        return self.encode(q, intensity, r)
 
 
-def warp_older(encoder: Encoder, frames: np.ndarray, motion: np.ndarray) -> np.ndarray:
+def warp_older(
+    encoder: Encoder, frames: np.ndarray, motion: np.ndarray, by_elevation: bool = False
+) -> np.ndarray:
     """frames [N+1, 3, rings, cols] (current last) with the older ones warped into the current
     frame by the step motions (N, 4, 4) (motion k: frame n-N+k in the one before)."""
     out = np.array(frames, dtype=np.float32)
     T = np.eye(4)
     for k in range(1, len(motion) + 1):  # the pose of the current frame in frame n-k
         T = motion[-k] @ T
-        out[-1 - k] = encoder.warp(frames[-1 - k], inv_pose(T))
+        out[-1 - k] = encoder.warp(frames[-1 - k], inv_pose(T), by_elevation)
     return out
 
 

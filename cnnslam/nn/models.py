@@ -61,12 +61,16 @@ class _RegressionModel:
         self.mirror = mirror
         self._mirror_sign = torch.tensor(MIRROR_SIGN[OUTPUTS[kind]], dtype=torch.float32)
         self._cache: collections.deque = collections.deque(maxlen=net.config.n_previous + 1)
+        self.warp_by_elevation = False  # a refiner's warp (Encoder.warp), from its training
 
     @classmethod
     def load(cls, path: str | Path, threads: int | None = None, mirror: bool = False):
         """The model of a checkpoint file."""
         net, ckpt = load_network(path)
-        return cls(net, ckpt.encoder, threads, mirror)
+        model = cls(net, ckpt.encoder, threads, mirror)
+        data = (ckpt.meta.get("train_config") or {}).get("data") or {}
+        model.warp_by_elevation = data.get("refine_warp", "ring") == "elevation"
+        return model
 
     @property
     def n_previous(self) -> int:
@@ -163,7 +167,8 @@ def refine_translations(
     for f in range(n, len(est)):
         frames = np.asarray(images[f - n : f + 1], dtype=np.float32)
         for _ in range(iterations):
-            u, _ = refiner.predict(warp_older(enc, frames, est[f - n + 1 : f + 1]))
+            older = warp_older(enc, frames, est[f - n + 1 : f + 1], refiner.warp_by_elevation)
+            u, _ = refiner.predict(older)
             est[f, :3, 3] += est[f, :3, :3] @ u
     return est
 

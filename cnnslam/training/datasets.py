@@ -376,6 +376,7 @@ class PairDataset(Dataset):
         intensity_drop_prob: float = 0.0,
         world_scale: float = 1.0,
         refine: Refine | None = None,
+        first_pass: list[np.ndarray] | None = None,
     ) -> None:
         if intensity_gain < 1.0 or not 0.0 <= intensity_drop_prob <= 1.0:
             raise ConfigError("intensity gain must be >= 1 and its drop probability in [0, 1]")
@@ -402,6 +403,11 @@ class PairDataset(Dataset):
             raise ConfigError(f"a refining network regresses the translation only, not {kind}")
         if refine is not None and (self.max_stride > 1 or self.reverse_prob > 0):
             raise ConfigError(REFINE_IN_ORDER)
+        if first_pass is not None and (
+            refine is None or [len(e) for e in first_pass] != [len(q) for q in sequences]
+        ):
+            raise ConfigError("first-pass errors need a refining dataset and one row per frame")
+        self.first_pass = first_pass
 
     def __len__(self) -> int:
         return len(self.index)
@@ -413,6 +419,8 @@ class PairDataset(Dataset):
             # Validation draws the same warps every epoch.
             rng = np.random.default_rng((self.seed, k)) if self.refine.fixed else self.rng
             d["warp"] = self.refine.draw(rng, self.targets[i][f - self.n + 1 : f + 1, :3])
+            if self.first_pass is not None:
+                d["warp"] += self.first_pass[i][f - self.n + 1 : f + 1]
         return self._sample(i, f, d)
 
     def speeds(self) -> np.ndarray:
@@ -508,6 +516,7 @@ class Refine:
     sigma_m: np.ndarray  # (3,) per axis
     rel: float = 0.0
     fixed: bool = False  # the same draw for a sample every time (validation)
+    by_elevation: bool = False  # Encoder.warp: each point to the ring of its new elevation
 
     def draw(self, rng: np.random.Generator, t: np.ndarray) -> np.ndarray:
         """Errors (N, 3) of the N step translations t (N, 3), oldest first."""
@@ -519,10 +528,24 @@ class Refine:
         errors of their translations -> the warped frames and the 6-vector target."""
         est = np.array(motion, dtype=np.float64)
         est[:, :3, 3] += err
-        out = warp_older(self.encoder, frames, est)
+        out = warp_older(self.encoder, frames, est, self.by_elevation)
         R = motion[-1][:3, :3]
         u = R.T @ (motion[-1][:3, 3] - est[-1][:3, 3])
         return out, np.r_[u, 0.0, 0.0, 0.0]
+
+
+def first_pass_errors(model, seq: Sequence) -> np.ndarray:
+    """(F, 3): the error of a first-pass CNN-t's translations along a drive, estimate less
+    truth, streamed as the pipeline streams them (push, its warm-up included); row 0 is zero.
+    In a world that model never saw, these are the errors a refiner meets on a test log: whole
+    stretches read long or short, which Refine's Gaussian draws do not hold."""
+    model.reset()
+    out = np.zeros((len(seq), 3))
+    for f in range(len(seq)):
+        pred = model.push(np.asarray(seq.images[f], dtype=np.float32))
+        if pred is not None:
+            out[f] = pred[0] - seq.motion[f][:3, 3]
+    return out
 
 
 class WindowDataset(PairDataset):

@@ -50,6 +50,7 @@ from cnnslam.training.datasets import (
     YawClassDataset,
     encode_log,
     encoded_settings,
+    first_pass_errors,
     load_clouds,
     load_encoded,
     log_ring_count,
@@ -119,6 +120,12 @@ class DataSection(_Section):
     # N(0, refine_sigma_m) metres a step plus refine_rel times the step, one draw a sample.
     refine_sigma_m: list[float] | None = Field(None, min_length=3, max_length=3)
     refine_rel: float = Field(0.0, ge=0.0)
+    # A CNN-t checkpoint: its own errors on each drive (datasets.first_pass_errors) are added
+    # to the draws, so the refiner learns the errors it will be shown (worlds it never saw).
+    refine_first_pass: str | None = None
+    # How a warped cell finds its ring (Encoder.warp): "ring" keeps it, "elevation" takes the
+    # ring nearest its new elevation. Recorded in the checkpoint for the pipeline.
+    refine_warp: Literal["ring", "elevation"] = "ring"
     # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
     # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
     drift_window: int = Field(1, ge=1)
@@ -529,6 +536,7 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         )
     kw = {"window": d.drift_window} if d.drift_window > 1 else {}
     refine = _refine(d, enc)
+    first = _first_pass(d.refine_first_pass, refine, enc, (train_seqs, val_seqs))
     tr = (WindowDataset if kw else PairDataset)(
         train_seqs,
         n,
@@ -543,12 +551,44 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         intensity_drop_prob=d.augment_intensity_drop_prob,
         world_scale=d.augment_world_scale,
         refine=refine,
+        first_pass=first[0],
         **kw,
     )
     va = PairDataset(
-        val_seqs, n, kind, scale, seed=cfg.seed, refine=refine and replace(refine, fixed=True)
+        val_seqs,
+        n,
+        kind,
+        scale,
+        seed=cfg.seed,
+        refine=refine and replace(refine, fixed=True),
+        first_pass=first[1],
     )
     return tr, va
+
+
+def _first_pass(path: str | None, refine: Refine | None, enc: Encoder, sets) -> tuple:
+    """Per set of sequences, a first-pass CNN-t's errors on each (None without one)."""
+    if path is None:
+        return (None,) * len(sets)
+    if refine is None:
+        raise ConfigError("data.refine_first_pass needs data.refine_sigma_m (a refining network)")
+    from cnnslam.nn.models import TranslationModel
+
+    model = TranslationModel.load(path)
+    if model.settings != enc.settings:
+        raise ConfigError(
+            f"data.refine_first_pass {path}: it encodes {model.settings.to_dict()}, this "
+            f"config {enc.settings.to_dict()}"
+        )
+    t0 = time.perf_counter()
+    out = tuple([first_pass_errors(model, q) for q in seqs] for seqs in sets)
+    errs = np.concatenate([e[1:] for e in out[0]]) if out[0] else np.zeros((0, 3))
+    log.info(
+        "first-pass errors of %s on %d drives in %.0f s: mean %s, std %s m",
+        path, sum(len(o) for o in out), time.perf_counter() - t0,
+        np.round(errs.mean(0), 4), np.round(errs.std(0), 4),
+    )  # fmt: skip
+    return out
 
 
 def _refine(d: DataSection, enc: Encoder) -> Refine | None:
@@ -556,7 +596,8 @@ def _refine(d: DataSection, enc: Encoder) -> Refine | None:
         if d.refine_rel > 0:
             raise ConfigError("data.refine_rel needs data.refine_sigma_m")
         return None
-    return Refine(enc, np.asarray(d.refine_sigma_m, dtype=np.float64), d.refine_rel)
+    sigma = np.asarray(d.refine_sigma_m, dtype=np.float64)
+    return Refine(enc, sigma, d.refine_rel, by_elevation=d.refine_warp == "elevation")
 
 
 @torch.no_grad()
