@@ -9,6 +9,11 @@
 #   cnnslam train configs/train/refine_t_n2_elev.yaml
 #   tools/eval_checkpoint.py cnnslam/weights/cnn_t.pt --refine runs/refine-t-n2-elev/ema.pt \
 #       --data data/sim-long data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run in session 32 (5 epochs of 651-1008 s, 66 min with evaluations beside it; first-pass
+# errors 336 s): the moving average after epoch 2 1.24 %, after 4 0.78 % (float32); the float16
+# export 0.69 % pooled on the six 1000-scan logs (long 0.71 / 0.86 / 0.57, fresh 0.66 / 0.69 /
+# 0.62), frame error 0.027-0.036 m. Shipped as cnnslam/weights/cnn_t_refine.pt. The init is
+# session 31's refiner: git show 8549ede:cnnslam/weights/cnn_t_refine.pt > runs/refine-t-n2-31.pt
 network:
   kind: t
   n_previous: 2
@@ -57,6 +62,6 @@ output:
   progress: false
   keep_epochs: true
 seed: 55
-init_from: cnnslam/weights/cnn_t_refine.pt
+init_from: runs/refine-t-n2-31.pt
 threads: 2
 device: cpu

@@ -9,6 +9,9 @@
 #   cnnslam train configs/train/refine_t_n2_first.yaml
 #   tools/eval_checkpoint.py cnnslam/weights/cnn_t.pt --refine runs/refine-t-n2-first/ema.pt \
 #       --data data/sim-long data/sim-fresh --cache-dir data/cache-long data/cache-fresh
+# Run in session 32: after epoch 1 (581 s) 1.35 % on the six 1000-scan logs, every log read
+# short (path ratios 0.976-1.001); stopped for refine_t_n2_elev.yaml. The init is session 31's
+# refiner: git show 8549ede:cnnslam/weights/cnn_t_refine.pt > runs/refine-t-n2-31.pt
 network:
   kind: t
   n_previous: 2
@@ -56,6 +59,6 @@ output:
   progress: false
   keep_epochs: true
 seed: 54
-init_from: cnnslam/weights/cnn_t_refine.pt
+init_from: runs/refine-t-n2-31.pt
 threads: 2
 device: cpu
