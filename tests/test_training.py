@@ -840,8 +840,10 @@ def test_training_a_refiner_and_its_config_errors(tmp_path):
     assert np.isfinite(s["history"][0]["train_loss"]) and np.isfinite(s["history"][0]["val_loss"])
     with pytest.raises(ConfigError, match="consecutive frames in order"):
         train(_cfg(tmp_path, data={"refine_sigma_m": [0.05] * 3, "augment_max_stride": 2}))
-    with pytest.raises(ConfigError, match="needs data.refine_sigma_m"):
+    with pytest.raises(ConfigError, match="need data.refine_sigma_m"):
         train(_cfg(tmp_path, data={"refine_rel": 0.05}))
+    with pytest.raises(ConfigError, match="refine_warp need data.refine_sigma_m"):
+        train(_cfg(tmp_path, data={"refine_warp": "elevation"}))
     with pytest.raises(ConfigError, match="refine_sigma_m"):
         train(_cfg(tmp_path, data={"refine_sigma_m": [0.05, 0.02]}))
 

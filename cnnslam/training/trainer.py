@@ -593,8 +593,8 @@ def _first_pass(path: str | None, refine: Refine | None, enc: Encoder, sets) -> 
 
 def _refine(d: DataSection, enc: Encoder) -> Refine | None:
     if d.refine_sigma_m is None:
-        if d.refine_rel > 0:
-            raise ConfigError("data.refine_rel needs data.refine_sigma_m")
+        if d.refine_rel > 0 or d.refine_warp != "ring":
+            raise ConfigError("data.refine_rel and data.refine_warp need data.refine_sigma_m")
         return None
     sigma = np.asarray(d.refine_sigma_m, dtype=np.float64)
     return Refine(enc, sigma, d.refine_rel, by_elevation=d.refine_warp == "elevation")
