@@ -12,11 +12,11 @@ from cnnslam.errors import CheckpointError, InputError
 from cnnslam.geometry import inv_pose, make_pose, rpy_to_matrix
 from cnnslam.types import GroundTruth, ImuSamples, Scan
 
-WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
-# CNN-t (paper Sec. III-B) for every log; the rotation of a CNN-Rt for logs without IMU.
-SHIPPED_TRANSLATION = WEIGHTS_DIR / "cnn_t.pt"
-SHIPPED_ROTATION = WEIGHTS_DIR / "cnn_r.pt"
-SHIPPED_REFINER = WEIGHTS_DIR / "cnn_t_refine.pt"
+from cnnslam.nn import shipped
+
+SHIPPED_TRANSLATION = shipped.TRANSLATION
+SHIPPED_ROTATION = shipped.ROTATION
+SHIPPED_REFINER = shipped.REFINER
 
 
 TRAIN_ONE = " or --model, or train one with `cnnslam train configs/train/default.yaml`"
