@@ -1,16 +1,13 @@
 # SPDX-License-Identifier: MIT
-"""tools/peers.py --gt-rotation: a peer's translations put on the true rotations."""
+"""cnnslam.evaluation.peers: a peer's translations put on the true rotations; lazy peer imports."""
 
+import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
-
-from peers import on_true_rotations  # noqa: E402
-
-from cnnslam.geometry import make_pose, rpy_to_matrix  # noqa: E402
+from cnnslam.evaluation.peers import compose, on_true_rotations, path_length_m
+from cnnslam.geometry import make_pose, rpy_to_matrix
 
 
 def _drive(step_m: float, yaw_deg: float, n: int) -> np.ndarray:
@@ -33,3 +30,23 @@ def test_a_peer_read_long_keeps_its_scale_and_takes_the_true_turns():
     T, ratio = on_true_rotations(gt, gt)
     assert np.isclose(ratio, 1.0)
     np.testing.assert_allclose(T, gt, atol=1e-9)
+
+
+def test_compose_and_path_length_invert_each_other():
+    gt = _drive(0.5, 3.0, 20)
+    steps = [np.linalg.inv(a) @ b for a, b in zip(gt[:-1], gt[1:], strict=True)]
+    T = compose([s[:3, 3] for s in steps], [s[:3, :3] for s in steps])
+    np.testing.assert_allclose(T, gt, atol=1e-12)
+    assert np.isclose(path_length_m(gt), 0.5 * 19)
+
+
+def test_the_peers_module_imports_without_the_peers():
+    # kiss_icp and small_gicp are benchmark extras: importing the runners must not need them.
+    code = (
+        "import sys, cnnslam.evaluation.peers as p; "
+        "assert 'kiss_icp' not in sys.modules and 'small_gicp' not in sys.modules; "
+        "print(sorted(p.PEERS))"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "kiss-icp" in r.stdout and "small-gicp" in r.stdout

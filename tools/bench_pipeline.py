@@ -11,12 +11,10 @@ from __future__ import annotations
 import argparse
 import os
 import resource
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the cnnslam command does (cli.py)
 
 from cnnslam.config import load_config  # noqa: E402
@@ -87,7 +85,7 @@ def processing_scans_per_s(summary) -> float:
 
 
 def bench_speed(args) -> None:
-    from peers import run_kiss_icp
+    from cnnslam.evaluation.peers import run_kiss_icp
 
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
         summary, mapper = run_mapper(

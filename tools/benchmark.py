@@ -28,17 +28,16 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the cnnslam command doe
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 from cnnslam.evaluation import ate, kitti_odometry_error, kitti_pooled  # noqa: E402
-from cnnslam.geometry import (  # noqa: E402
-    make_pose,
-    matrix_to_rpy,
-    rotation_angle,
-    step_motions,
+from cnnslam.evaluation.peers import (  # noqa: E402
+    PEERS,
+    compose,
+    log_ground_truth,
+    path_length_m,
 )
+from cnnslam.geometry import matrix_to_rpy, rotation_angle, step_motions  # noqa: E402
 from cnnslam.io.atomic import atomic_write  # noqa: E402
-from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses  # noqa: E402
+from cnnslam.io.trajectory import write_kitti_poses  # noqa: E402
 from cnnslam.nn.classification import AXIS_NAMES  # noqa: E402
 
 log = logging.getLogger("benchmark")
@@ -92,21 +91,7 @@ class Run:
 
 def ground_truth(log: Path, n: int | None) -> np.ndarray:
     """LiDAR-frame ground truth of a simulated log (one pose per scan, first = identity)."""
-    gt_file = log.parent / f"{log.stem}.gt_kitti.txt"
-    if gt_file.is_file():
-        T = read_kitti_poses(gt_file)
-    else:
-        from cnnslam.factories import ground_truth_at
-        from cnnslam.io.registry import open_log
-
-        reader = open_log(log)
-        stamps = np.array([s.stamp_ns for s in reader], dtype=np.int64)
-        T = ground_truth_at(reader.ground_truth(), stamps)
-    return T if n is None else T[:n]
-
-
-def path_length_m(T: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1).sum())
+    return log_ground_truth(log, n)
 
 
 def score(gt: np.ndarray, est: np.ndarray) -> dict:
@@ -138,14 +123,6 @@ def encoded(log: Path, model, cache_dir: Path, n: int | None):
 
     seq = encode_log(log, model.encoder(), cache_dir)
     return seq.images if n is None else seq.images[:n]
-
-
-def compose(translations, rotations) -> np.ndarray:
-    """T_n = T_{n-1} [R_n | t_n], T_0 = I."""
-    T = [np.eye(4)]
-    for R, t in zip(rotations, translations, strict=True):
-        T.append(T[-1] @ make_pose(R, t))
-    return np.asarray(T)
 
 
 def stream(model, images) -> tuple[list, float]:
@@ -266,9 +243,7 @@ def run_mapper(
 
 
 def run_peer(name: str, log: Path, n: int | None) -> Run:
-    import peers
-
-    r = peers.PEERS[name](log, max_scans=n, threads=THREADS)
+    r = PEERS[name](log, max_scans=n, threads=THREADS)
     return Run(r.poses, r.seconds, "inside the peer, log reading left out")
 
 
@@ -787,7 +762,8 @@ def _checkpoint_arg(text: str) -> tuple[int, str]:
 
 
 def main() -> None:
-    from cnnslam.factories import SHIPPED_ROTATION, SHIPPED_TRANSLATION
+    from cnnslam.nn.shipped import ROTATION as SHIPPED_ROTATION
+    from cnnslam.nn.shipped import TRANSLATION as SHIPPED_TRANSLATION
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
