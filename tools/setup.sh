@@ -5,8 +5,12 @@ cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
 EXTRAS=${EXTRAS:-dev}
 
-# Open3D needs libusb-1.0 at import time; a bare Debian/Ubuntu machine lacks it.
-if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0; then
+# Open3D needs libusb-1.0 at import time; a bare Debian/Ubuntu machine lacks it. The cache is
+# read into a variable first and searched without a pipe: `ldconfig -p | grep -q` under pipefail
+# fails whenever grep exits at the first match and ldconfig dies of SIGPIPE. /sbin/ldconfig for
+# users whose PATH lacks /sbin.
+ld_cache=$(ldconfig -p 2>/dev/null || /sbin/ldconfig -p 2>/dev/null || true)
+if [[ "$ld_cache" != *libusb-1.0.so.0* ]]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     echo "setup: installing libusb-1.0-0 (needed by open3d)"
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libusb-1.0-0 >/dev/null
