@@ -1,19 +1,22 @@
 # SPDX-License-Identifier: MIT
-"""The model shipped in cnnslam/weights: safe to load, fits the HDL-64E encoding, runs the demo."""
+"""The models shipped in cnnslam/weights (and the classifiers in benchmarks/models): safe to
+load, fit the HDL-64E encoding, give the outputs recorded when they were made, run the demo."""
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-from cnnslam import factories
+from cnnslam.nn import shipped
 from cnnslam.nn.checkpoint import load_checkpoint
-from cnnslam.nn.models import RotationModel, TranslationModel
+from cnnslam.nn.models import ClassifierRotationModel, RotationModel, TranslationModel
 
-SHIPPED = factories.SHIPPED_TRANSLATION
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = shipped.TRANSLATION
 pytestmark = pytest.mark.skipif(not SHIPPED.is_file(), reason=f"{SHIPPED} not present")
 
 
@@ -33,8 +36,8 @@ def _drive(T: np.ndarray, seed: int):
 def test_shipped_checkpoints_load_without_pickled_objects():
     for path, kinds in (
         (SHIPPED, ("t", "Rt")),
-        (factories.SHIPPED_ROTATION, ("R",)),
-        (factories.SHIPPED_REFINER, ("t",)),
+        (shipped.ROTATION, ("R",)),
+        (shipped.REFINER, ("t",)),
     ):
         blob = torch.load(path, map_location="cpu", weights_only=True)
         assert "optimizer" not in blob  # stripped for shipping
@@ -46,6 +49,110 @@ def test_shipped_checkpoints_load_without_pickled_objects():
             "min_depth_m": 1.0,
         }
         assert ckpt.net_config["kind"] in kinds and ckpt.meta["recipe"].startswith("configs/train/")
+
+
+CLASSIFIERS = {
+    a: ROOT / "benchmarks" / "models" / f"{name}_classifier.pt"
+    for a, name in (("x", "roll"), ("y", "pitch"), ("z", "yaw"))
+}
+SENSOR_HEIGHT_M = 1.73
+
+
+def scene_frames(n: int, step_m: float, cols: int, rows: int = 64, seed: int = 0) -> np.ndarray:
+    """n encoded frames [n, 3, rows, cols] (Sec. III-A channels: height / 3 m, log depth,
+    intensity) of a sensor 1.73 m above flat ground driving step_m a frame between walls 8 m to
+    each side, with end walls 60 m ahead of and 40 m behind the start. Built from numpy alone,
+    so the input stays fixed whatever the encoder or simulator do. The walls' reflectance is
+    striped along the world's x (seeded), so the stripes move with the drive."""
+    rng = np.random.default_rng(seed)
+    elev = np.radians(np.linspace(-24.9, 2.0, rows))[:, None]
+    az = (np.arange(cols) + 0.5) * (2 * np.pi / cols) - np.pi
+    s, c = np.abs(np.sin(az)), np.cos(az)
+    texture = 0.2 + 0.6 * rng.random(cols)
+    ground = np.where(elev < 0, SENSOR_HEIGHT_M / np.tan(-np.minimum(elev, -1e-3)), np.inf)
+    out = np.empty((n, 3, rows, cols), np.float32)
+    for k in range(n):
+        x0 = k * step_m
+        side = 8.0 / np.maximum(s, 1e-6)
+        end = np.where(c > 0, (60.0 - x0) / np.maximum(c, 1e-6), (40.0 + x0) / np.maximum(-c, 1e-6))
+        wall = np.minimum(side, end)[None, :]
+        d = np.minimum(ground, wall)
+        on_ground = ground <= wall
+        out[k, 0] = np.where(on_ground, -SENSOR_HEIGHT_M, d * np.tan(elev)) / 3.0
+        out[k, 1] = np.log(np.maximum(d, 1.0))
+        stripes = 0.5 + 0.3 * np.sin(1.3 * (x0 + wall * c[None, :])) * texture[None, :]
+        out[k, 2] = np.where(on_ground, 0.15, stripes)
+    return out
+
+
+def shipped_outputs() -> dict[str, np.ndarray]:
+    """Every shipped model's outputs on scene_frames: CNN-t (batch, stream and mirror average),
+    the refiner, CNN-R, and each classifier's candidate scores less their mean (what the
+    softmax reads)."""
+    from cnnslam.geometry import so3_log
+
+    frames = scene_frames(4, 0.8, 360)
+    out = {}
+    t_model = TranslationModel.load(shipped.TRANSLATION, threads=1)
+    out["t"], cov = t_model.predict(frames[1:])
+    out["t_var"] = np.diag(cov)
+    stream = [t_model.push(f) for f in frames]
+    assert stream[0] is None
+    out["t_push"] = np.concatenate([s[0] for s in stream[1:]])
+    mirrored = TranslationModel.load(shipped.TRANSLATION, threads=1, mirror=True)
+    out["t_mirror"] = mirrored.predict(frames[1:])[0]
+    refiner = TranslationModel.load(shipped.REFINER, threads=1)
+    assert refiner.warp_by_elevation  # read from the checkpoint's training config
+    out["u"], cov = refiner.predict(frames[1:])
+    out["u_var"] = np.diag(cov)
+    r_model = RotationModel.load(shipped.ROTATION, threads=1)
+    R, cov = r_model.predict(frames[2:])
+    out["w"], out["w_var"] = so3_log(R), np.diag(cov)
+    classifiers = ClassifierRotationModel.load(list(CLASSIFIERS.values()), threads=1)
+    fine = torch.from_numpy(scene_frames(2, 0.8, 1800))
+    cands = torch.stack([torch.roll(fine[1], s, dims=-1) for s in (-3, 0, 2, 5)])
+    for axis, net in classifiers.nets.items():
+        with torch.inference_mode():
+            scores = net(fine[:1], cands[None])[0].double().numpy()
+        out[f"scores_{axis}"] = scores - scores.mean()
+    return out
+
+
+RECORDED = {
+    "t": [0.748788774, -0.00571632385, -0.00061583519],
+    "t_var": [0.00180258176, 0.00024583918, 7.37898141e-05],
+    "t_push": [
+        1.0506959, 0.00231742859, 0.0110418797,
+        0.83815062, -0.0055949688, 0.00619518757,
+        0.748787761, -0.00571656227, -0.00061583519,
+    ],
+    "t_mirror": [0.747957766, 0.000402450562, -0.00160571933],
+    "u": [0.137482882, 0.00569844246, -0.00418817997],
+    "u_var": [0.00086185857, 0.000171561222, 0.000101069779],
+    "w": [0.000606661847, 0.000155897911, -0.000536103684],
+    "w_var": [1.02024997e-06, 1.29132538e-06, 4.12775693e-06],
+    "scores_x": [-2.93237305, 12.8776855, 0.325439453, -10.270752],
+    "scores_y": [-1.46960449, 11.5919189, 0.722290039, -10.8446045],
+    "scores_z": [-2.82504272, 7.74295044, 1.37405396, -6.29196167],
+}  # fmt: skip
+# Absolute tolerances beside rtol 1e-4: m, m^2, rad, rad^2, and the classifiers' float32 scores
+# (differences of sums near -6000, so a few ulps of those).
+ATOL = {"t": 1e-5, "u": 1e-5, "w": 1e-6, "var": 1e-8, "w_var": 1e-10, "scores": 5e-3}
+
+
+def _atol(key: str) -> float:
+    if key == "w_var":
+        return ATOL["w_var"]
+    if key.endswith("_var"):
+        return ATOL["var"]
+    return ATOL[key.split("_")[0]]
+
+
+def test_shipped_models_give_their_recorded_outputs():
+    got = shipped_outputs()
+    assert set(got) == set(RECORDED)
+    for key, value in got.items():
+        np.testing.assert_allclose(value, RECORDED[key], rtol=1e-4, atol=_atol(key), err_msg=key)
 
 
 @pytest.mark.parametrize("step_m", [0.4, 1.6])
@@ -79,7 +186,7 @@ def test_shipped_refiner_takes_back_most_of_an_error_in_the_first_estimate(error
     T = np.tile(np.eye(4), (40, 1, 1))
     T[:, 0, 3], T[:, 2, 3] = np.arange(40), 1.73
     scans = _drive(T, seed=434343)
-    refiner = TranslationModel.load(factories.SHIPPED_REFINER, threads=1)
+    refiner = TranslationModel.load(shipped.REFINER, threads=1)
     enc = refiner.encoder()
     rng = np.random.default_rng(1)
     errors = []
@@ -105,7 +212,7 @@ def test_shipped_rotation_model_reads_the_turn_of_a_simulated_drive(yaw_deg):
     for _ in range(39):
         T.append(T[-1] @ make_pose(rot_z(np.radians(yaw_deg)), [1.0, 0.0, 0.0]))
     scans = _drive(np.stack(T), seed=434343)
-    r_model = RotationModel.load(factories.SHIPPED_ROTATION, threads=1)
+    r_model = RotationModel.load(shipped.ROTATION, threads=1)
     enc = r_model.encoder()
     rng = np.random.default_rng(0)
     yaws = []
