@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import logging
 
 import numpy as np
 import pytest
@@ -222,6 +223,8 @@ def files(tmp_path):
 def test_evaluate_json_round_trip_and_summary(files):
     d, gt, est = files
     res = evaluate(d / "est.txt", d / "gt.txt", json_path=d / "out" / "eval.json")
+    assert sorted(p.name for p in (d / "out").iterdir()) == ["eval.json"]  # only what was asked
+    evaluate(d / "est.txt", d / "gt.txt", md_path=d / "out" / "summary.md")
     data = json.loads((d / "out" / "eval.json").read_text())
     assert data["kitti"]["t_err_pct"] == pytest.approx(res.kitti.t_err_pct, rel=1e-12)
     # positions scaled by 1.02: 2 % of each chord, a little under 2 % of the curved path length
@@ -244,7 +247,7 @@ def test_evaluate_writes_png_plots(files):
     assert {"gt_path.png", "gt_tl.png", "gt_rl.png", "gt_tv.png", "gt_rv.png"} <= names
     for p in pngs:
         assert p.read_bytes()[:8] == PNG_MAGIC
-    assert (d / "plots" / "summary.md").is_file()
+    assert not (d / "plots" / "summary.md").exists()  # plots were asked for, not a summary
     assert not list((d / "plots").glob(".*tmp"))  # atomic writes leave no temporaries
     assert res.files["path_plot"].endswith("gt_path.png")
 
@@ -264,6 +267,20 @@ def test_evaluate_lidar_frame_with_and_without_calib(files, tmp_path):
     raw = evaluate(d / "est_l.txt", d / "gt_l.txt", frame="lidar")
     assert raw.metric_frame == "lidar" and "without calibration" in raw.note
     assert "note:" in raw.format()
+
+
+def test_each_cause_is_said_once(files, caplog):
+    d, gt, est = files
+    write_kitti_poses(d / "gt_s.txt", gt[:40])  # 46 m: no KITTI segment fits
+    write_kitti_poses(d / "est_s.txt", est[:40])
+    with caplog.at_level(logging.INFO):
+        res = evaluate(d / "est_s.txt", d / "gt_s.txt", frame="lidar", plots_dir=d / "p")
+    # Said in the result, which the command prints, and not logged besides.
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
+    text = res.format()
+    assert text.count("without calibration") == 1
+    assert text.count("shorter than KITTI's shortest segment (100 m)") == 1
+    assert json.loads(json.dumps(res.to_dict()))["notes"] == list(res.notes)
 
 
 def test_evaluate_many_pools(files):
@@ -289,3 +306,49 @@ def test_bad_inputs_raise_trajectory_error(files):
         evaluate(d / "est.txt", d / "gt.txt", align="sim2")
     with pytest.raises(TrajectoryError, match="frame"):
         evaluate(d / "est.txt", d / "gt.txt", frame="imu")
+
+
+# ---- plots of short and long drives ------------------------------------------------------
+
+
+def _drift(gt: np.ndarray) -> np.ndarray:
+    """An estimate 2 % long with a slow random walk on top."""
+    est = gt.copy()
+    est[:, :3, 3] *= 1.02
+    est[:, :3, 3] += np.cumsum(np.random.default_rng(1).normal(0, 0.02, (len(gt), 3)), axis=0)
+    return est
+
+
+@pytest.mark.parametrize("n", [101, 900])  # 117 m (two KITTI segments) and 1052 m
+def test_error_plots_are_curves_for_short_and_long_drives(tmp_path, n):
+    from cnnslam.evaluation.plots import error_curves, plot_error_curves
+
+    gt = wavy(n)
+    est = _drift(gt)
+    k = kitti_odometry_error(gt, est)
+    written, notes = plot_error_curves(tmp_path, gt, est, k, "seq")
+    assert sorted(p.name for p in written) == [
+        "seq_rl.png",
+        "seq_rv.png",
+        "seq_tl.png",
+        "seq_tv.png",
+    ]
+    for p in written:
+        assert p.read_bytes()[:8] == PNG_MAGIC
+    curves = error_curves(gt, est, k)
+    drive_m = trajectory_distances(gt)[-1]
+    assert len(curves.per_length) >= 5 and max(curves.per_length) < drive_m
+    if n == 900:  # KITTI's own bins, nothing to explain
+        assert list(curves.per_length) == list(SEGMENT_LENGTHS_M) and not notes
+    else:  # lengths fitted to the drive, and said so
+        assert min(curves.per_length) < 100 and "12-94 m" in notes[0] and curves.fitted
+        # the 2 % scale error shows in every fitted bin
+        assert all(1.0 < t < 3.0 for t, _, _ in curves.per_length.values())
+
+
+def test_too_short_for_error_plots_says_so(tmp_path):
+    from cnnslam.evaluation.plots import plot_error_curves
+
+    gt = wavy(3)  # two steps: no segment length has three segments
+    written, notes = plot_error_curves(tmp_path, gt, gt, kitti_odometry_error(gt, gt), "s")
+    assert written == [] and "too few for error plots" in notes[0]

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import logging
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,16 +12,17 @@ import numpy as np
 
 from cnnslam.errors import TrajectoryError
 from cnnslam.evaluation.kitti import (
+    SEGMENT_LENGTHS_M,
     KittiResult,
-    kitti_odometry_error,
     kitti_pooled,
     lidar_to_camera_poses,
+    result_from_segments,
+    sequence_segments,
+    trajectory_distances,
 )
 from cnnslam.evaluation.trajectory_errors import AteResult, RpeResult, ate, rpe
 from cnnslam.io.atomic import atomic_write
 from cnnslam.io.trajectory import read_kitti_poses
-
-log = logging.getLogger(__name__)
 
 FRAMES = ("camera", "lidar")
 NOTE_LIDAR_NO_CALIB = (
@@ -47,8 +47,13 @@ class EvalResult:
     kitti: KittiResult
     ate: AteResult
     rpe: RpeResult
-    note: str = ""
+    notes: tuple[str, ...] = ()  # one for each thing a reader of the figures must know
     files: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def note(self) -> str:
+        """The notes as one sentence."""
+        return "; ".join(self.notes)
 
     def to_dict(self) -> dict:
         """JSON-ready summary."""
@@ -58,7 +63,7 @@ class EvalResult:
             "num_poses": self.num_poses,
             "input_frame": self.frame,
             "metric_frame": self.metric_frame,
-            "note": self.note,
+            "notes": list(self.notes),
             "kitti": self.kitti.to_dict(),
             "ate": self.ate.to_dict(),
             "rpe": self.rpe.to_dict(),
@@ -78,10 +83,7 @@ class EvalResult:
         ]
         if self.ate.align == "sim3":
             lines.append(f"Sim(3) scale     {_fmt(self.ate.scale, '.6f'):>10}")
-        if k.num_segments == 0:
-            lines.append("note: trajectory shorter than 100 m, no KITTI segment fits")
-        if self.note:
-            lines.append(f"note: {self.note}")
+        lines += [f"note: {n}" for n in self.notes]
         return "\n".join(lines)
 
 
@@ -94,25 +96,42 @@ def _tr(calib: str | Path | np.ndarray | None) -> np.ndarray | None:
     return read_calib(calib)["Tr"]
 
 
+def _kitti(gt: np.ndarray, est: np.ndarray) -> tuple[KittiResult, list[str]]:
+    """The KITTI metric, and a note instead of the metric's log warning when no segment fits
+    (the note reaches the user once, with the figures)."""
+    segments = sequence_segments(gt, est)
+    if len(segments):
+        return result_from_segments(segments), []
+    drive_m = float(trajectory_distances(gt)[-1]) if len(gt) > 1 else 0.0
+    shortest = min(SEGMENT_LENGTHS_M)
+    note = (
+        f"the drive ({drive_m:.0f} m) is shorter than KITTI's shortest segment "
+        f"({shortest:g} m): no KITTI t_err/r_err"
+    )
+    nan = float("nan")
+    return KittiResult(t_err_pct=nan, r_err_deg_100m=nan, segments=segments), [note]
+
+
 def score(
     gt: np.ndarray,
     est: np.ndarray,
     frame: str = "camera",
     Tr: np.ndarray | None = None,
     align: str = "se3",
-) -> tuple[str, str, KittiResult, AteResult, RpeResult]:
-    """(metric frame, note, KITTI, ATE, RPE) of in-memory trajectories."""
+) -> tuple[str, list[str], KittiResult, AteResult, RpeResult]:
+    """(metric frame, notes, KITTI, ATE, RPE) of in-memory trajectories. The notes are not
+    logged: they travel with the result, and the caller shows them once."""
     if frame not in FRAMES:
         raise TrajectoryError(f"frame {frame!r}: expected one of {', '.join(FRAMES)}")
-    metric_frame, note = frame, ""
+    metric_frame, notes = frame, []
     if frame == "lidar" and Tr is not None:
         # The devkit scores camera-frame poses; all metrics use that one frame for consistency.
         gt, est = lidar_to_camera_poses(gt, Tr), lidar_to_camera_poses(est, Tr)
         metric_frame = "camera"
     elif frame == "lidar":
-        note = NOTE_LIDAR_NO_CALIB
-        log.warning(note)
-    return metric_frame, note, kitti_odometry_error(gt, est), ate(gt, est, align), rpe(gt, est)
+        notes.append(NOTE_LIDAR_NO_CALIB)
+    kitti, kitti_notes = _kitti(gt, est)
+    return metric_frame, notes + kitti_notes, kitti, ate(gt, est, align), rpe(gt, est)
 
 
 def evaluate(
@@ -125,13 +144,25 @@ def evaluate(
     plots_dir: str | Path | None = None,
     md_path: str | Path | None = None,
 ) -> EvalResult:
-    """Score a KITTI pose file against ground truth; write JSON, summary.md and plots when asked.
-
-    summary.md goes to md_path, else into plots_dir, else beside json_path.
-    """
+    """Score a KITTI pose file against ground truth; write the JSON (json_path), the markdown
+    summary (md_path) and the plots (into plots_dir) that are asked for, and nothing else."""
     est, gt = read_kitti_poses(est_path), read_kitti_poses(gt_path)
     Tr = _tr(calib)
-    metric_frame, note, k, a, r = score(gt, est, frame, Tr, align)
+    metric_frame, notes, k, a, r = score(gt, est, frame, Tr, align)
+    files: dict[str, str] = {}
+    if plots_dir is not None:
+        from cnnslam.evaluation import plots  # matplotlib only when plots are asked for
+
+        if metric_frame == "camera" and frame == "lidar":
+            gt, est = lidar_to_camera_poses(gt, Tr), lidar_to_camera_poses(est, Tr)
+        name = Path(gt_path).stem
+        out = Path(plots_dir)
+        files["path_plot"] = str(
+            plots.plot_trajectory(out / f"{name}_path.png", gt, est, metric_frame, title=name)
+        )
+        written, plot_notes = plots.plot_error_curves(out, gt, est, k, name)
+        files.update({p.stem: str(p) for p in written})
+        notes += plot_notes
     res = EvalResult(
         est_path=str(est_path),
         gt_path=str(gt_path),
@@ -141,24 +172,9 @@ def evaluate(
         kitti=k,
         ate=a,
         rpe=r,
-        note=note,
+        notes=tuple(notes),
+        files=files,
     )
-    if plots_dir is not None:
-        from cnnslam.evaluation import plots  # matplotlib only when plots are asked for
-
-        if metric_frame == "camera" and frame == "lidar":
-            gt, est = lidar_to_camera_poses(gt, Tr), lidar_to_camera_poses(est, Tr)
-        name = Path(gt_path).stem
-        out = Path(plots_dir)
-        res.files["path_plot"] = str(
-            plots.plot_trajectory(out / f"{name}_path.png", gt, est, metric_frame, title=name)
-        )
-        for p in plots.plot_error_curves(out, k, name):
-            res.files[p.stem] = str(p)
-    if md_path is None and plots_dir is not None:
-        md_path = Path(plots_dir) / "summary.md"
-    elif md_path is None and json_path is not None:
-        md_path = Path(json_path).with_name("summary.md")
     if md_path is not None:
         write_markdown(md_path, res)
         res.files["summary_md"] = str(md_path)
@@ -196,8 +212,8 @@ def markdown(res: EvalResult) -> str:
     if k.per_length:
         md += ["", "| length (m) | t_err (%) | r_err (deg/100 m) | segments |", "|---|---|---|---|"]
         md += [f"| {L:g} | {t:.4f} | {rr:.4f} | {n} |" for L, (t, rr, n) in k.per_length.items()]
-    if res.note:
-        md += ["", f"Note: {res.note}."]
+    if res.notes:
+        md += ["", *(f"Note: {n}." for n in res.notes)]
     return "\n".join(md) + "\n"
 
 
@@ -231,6 +247,7 @@ class PooledResult:
         rows.append(
             f"{'pooled':<12} {_fmt(self.kitti.t_err_pct):>10} {_fmt(self.kitti.r_err_deg_100m):>15}"
         )
+        rows += [f"note ({n}): {note}" for n, r in self.sequences.items() for note in r.notes]
         return "\n".join(rows)
 
 
