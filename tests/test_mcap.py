@@ -260,7 +260,13 @@ def test_info_and_registry(tmp_path):
     assert info["points_per_scan"] == {"min": 300, "mean": 300.0, "max": 300, "sampled": 5}
     text = format_info(info)
     assert "Topic: /velodyne_points | Type: sensor_msgs/msg/PointCloud2 | Count: 5" in text
-    assert "Duration:          0.500000s" in text
+    assert "Duration:          0.500 s" in text
+    # Start and end in ISO-8601 UTC, not raw epoch seconds.
+    assert info["start_ns"] == T0  # 1.6e9 s after the epoch
+    assert "Start:             2020-09-13T12:26:40.000000Z" in text
+    assert "End:               2020-09-13T12:26:40.500000Z" in text
+    with pytest.raises(InputError, match=r"nolog.mcap: log not found$"):
+        log_info(tmp_path / "nolog.mcap")  # the words `cnnslam map` uses
     (tmp_path / "junk").mkdir()
     with pytest.raises(
         InputError,

@@ -3,11 +3,13 @@
 
 from __future__ import annotations
 
+import datetime as dt
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cnnslam.errors import InputError
 from cnnslam.io.registry import log_format, open_log
 
 _TYPE_NAMES = {
@@ -118,6 +120,8 @@ def _kitti_info(reader: Any, fmt: str) -> dict:
 def log_info(path: str | Path, sample: int = 20, **topics: str | None) -> dict:
     """Topics, counts, duration, rates, LiDAR fields and points per scan (first `sample` scans)."""
     path = Path(path)
+    if not path.exists():  # the words `cnnslam map` uses for the same mistake
+        raise InputError(f"{path}: log not found")
     fmt = log_format(path)
     reader = open_log(path, **topics)
     info = _mcap_info(reader, sample) if fmt in ("mcap", "rosbag2") else _kitti_info(reader, fmt)
@@ -149,7 +153,11 @@ def _size(n: int) -> str:
 
 
 def _stamp(ns: int | None) -> str:
-    return "-" if ns is None else f"{ns // 1_000_000_000}.{ns % 1_000_000_000:09d}"
+    """A stamp in ns as ISO-8601 UTC, to the microsecond (datetime's resolution)."""
+    if ns is None:
+        return "-"
+    t = dt.datetime(1970, 1, 1, tzinfo=dt.timezone.utc) + dt.timedelta(microseconds=ns // 1000)
+    return t.isoformat(timespec="microseconds").replace("+00:00", "Z")
 
 
 def format_info(info: dict) -> str:
@@ -160,7 +168,7 @@ def format_info(info: dict) -> str:
         *[f"{'':<{pad}}{f}" for f in info["files"][1:]],
         f"{'Bag size:':<{pad}}{_size(info['size_bytes'])}",
         f"{'Storage id:':<{pad}}{info['format']}" + ("  (TRUNCATED)" if info["truncated"] else ""),
-        f"{'Duration:':<{pad}}{info['duration_s']:.6f}s",
+        f"{'Duration:':<{pad}}{info['duration_s']:.3f} s",
         f"{'Start:':<{pad}}{_stamp(info['start_ns'])}",
         f"{'End:':<{pad}}{_stamp(info['end_ns'])}",
         f"{'Messages:':<{pad}}{info['messages']}",
