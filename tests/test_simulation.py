@@ -277,6 +277,32 @@ def test_chunks_cut_a_trajectory_into_short_drives_in_new_worlds(tmp_path):
         kitti_trajectory(poses, start_scan=40)
 
 
+def test_sets_repeat_the_chunk_blocks_with_their_own_names_first_scans_and_seeds(tmp_path):
+    """One config, several sets: each set's drives named by its prefix before the block's,
+    its pieces from its first_scan, its seeds its own plus the block's."""
+    from cnnslam.simulation.dataset import load_config
+
+    poses = tmp_path / "p.txt"
+    poses.write_text("".join(f"1 0 0 0 0 1 0 0 0 0 1 {0.5 * k}\n" for k in range(30)))
+    block = {"prefix": "00", "trajectory": "p.txt", "chunk_scans": 8, "every_scans": 10,
+             "seed": 1000, "worlds": ["urban", "country"]}  # fmt: skip
+    cfg = {
+        "root": str(tmp_path),
+        "sets": [{"prefix": "g", "first_scan": 5, "seed": 160000}, {"prefix": "h", "seed": 0}],
+        "chunks": [block],
+    }
+    seqs = load_config(cfg)["sequences"]
+    assert [s["name"] for s in seqs] == [
+        f"{p}00-{i:03d}" for p in "gh" for i in range(2 + (p == "h"))
+    ]
+    assert [s["start_scan"] for s in seqs] == [5, 15, 0, 10, 20]
+    assert [s["seed"] for s in seqs] == [161000, 161001, 1000, 1001, 1002]
+    assert block["prefix"] == "00"  # the config's own blocks stay as written
+    for bad in ([], [{"first_scan": 3}], [{"prefix": "g", "worlds": ["urban"]}]):
+        with pytest.raises(SimulationError, match="set"):
+            load_config({**cfg, "sets": bad})
+
+
 def test_standing_still_drive_still_has_a_road():
     T = np.tile(np.eye(4), (20, 1, 1))
     T[:, 2, 3] = 1.73

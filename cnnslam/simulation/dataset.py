@@ -86,6 +86,33 @@ def _expand_chunks(chunks: list, defaults: dict) -> list[dict]:
     return out
 
 
+_SET_KEYS = {"prefix", "first_scan", "seed"}
+
+
+def _repeat_per_set(chunks: list, sets: list | None) -> list:
+    """The chunk blocks once per entry of `sets` (None: as they are). Each set names its drives
+    (its prefix before the block's), where the pieces start (first_scan) and its seeds (its seed
+    plus the block's), so that one config holds several sets of other pieces through other
+    worlds."""
+    if sets is None:
+        return chunks
+    if not isinstance(sets, list) or not sets:
+        raise SimulationError("dataset config: 'sets' must be a non-empty list")
+    out = []
+    for k, s in enumerate(sets):
+        if not isinstance(s, dict) or set(s) - _SET_KEYS or "prefix" not in s:
+            raise SimulationError(
+                f"dataset set {k}: {s!r}; a set has a prefix and may have first_scan and seed"
+            )
+        for c in chunks:
+            block = {**c, "prefix": f"{s['prefix']}{c.get('prefix', '')}"}
+            if "first_scan" in s:
+                block["first_scan"] = s["first_scan"]
+            block["seed"] = int(s.get("seed", 0)) + int(c.get("seed", 0))
+            out.append(block)
+    return out
+
+
 def load_config(config: str | Path | dict) -> dict:
     """The dataset config as a dict: defaults + sequences, relative trajectories resolved."""
     base = Path.cwd()
@@ -98,6 +125,7 @@ def load_config(config: str | Path | dict) -> dict:
     chunks = config.get("chunks") or []
     if not isinstance(chunks, list):
         raise SimulationError("dataset config: 'chunks' must be a list of blocks")
+    chunks = _repeat_per_set(chunks, config.get("sets"))
     listed = config.get("sequences") or []
     if not isinstance(listed, list) or not (listed or chunks):
         raise SimulationError("dataset config needs a non-empty 'sequences' or 'chunks' list")

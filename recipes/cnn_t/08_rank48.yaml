@@ -1,0 +1,39 @@
+# CNN-t step 8: the factored network of step 7 (its first fully connected layer a rank-48
+# product) trained on, with the turns and pieces r of pieces_chunks.yaml added.
+network:
+  kind: t
+  n_previous: 2
+  channels: [16, 32, 64]
+  hidden: 128
+  fc_rank: 48
+  dropout: 0.0
+  batch_norm: true
+encoding:
+  n_rings: null
+  resolution_deg: 1.0
+  height_norm_m: 3.0
+  min_depth_m: 1.0
+data:
+  root: data
+  train: ["enc/*.images.npy", "enc-pieces/[rt]*.images.npy"]
+  val: [sim/08.mcap, sim/09.mcap, sim/10.mcap]
+  cache_dir: data/cache
+  augment_yaw_deg: 5.0
+optim:
+  epochs: 10
+  max_steps_per_epoch: 400
+  batch_size: 32
+  lr: 0.0003
+  lr_schedule: cosine
+  lr_min: 1.0e-5
+  weight_decay: 1.0e-5
+  loss: mse
+  grad_clip: 10.0
+  max_val_samples: 600
+output:
+  dir: runs/cnn_t/08_rank48
+  resume: true
+seed: 3
+init_from: runs/cnn_t/07_rank48.pt
+threads: 2
+device: cpu
