@@ -3,26 +3,24 @@
 
     .venv/bin/python tools/train_table1.py [--minutes 5] [--n 1 2 3 5 7] [--kind t R Rt]
 
-Recipe: configs/train/table1.yaml with the network kind and N set per run; output
-runs/table1-nN/last.pt (CNN-t), runs/table1-R-nN, runs/table1-Rt-nN. The benchmark reads them with
---checkpoints 1=runs/table1-n1/last.pt 2=..., --checkpoints-r ..., --checkpoints-rt ...
+Each network is recipes/cnn_t/05_n2_head.yaml with its kind and N set: the CNN part of the N = 1
+CNN-t (step 04 of the cnn_t recipe), a fresh head, then the same wall time on the same drives.
+Output runs/table1-nN/last.pt (CNN-t), runs/table1-R-nN, runs/table1-Rt-nN; the benchmark reads
+them with --checkpoints 1=runs/table1-n1/last.pt 2=..., --checkpoints-r ..., --checkpoints-rt ...
 One run at a time: the budget is wall time.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import copy
 import logging
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cnnslam.config import read_yaml_mapping
+from cnnslam.training import train
 
-from cnnslam.config import read_yaml_mapping  # noqa: E402
-from cnnslam.training import train  # noqa: E402
-
-RECIPE = "configs/train/table1.yaml"
+RECIPE = "recipes/cnn_t/05_n2_head.yaml"
+EPOCHS = 1000  # a run ends when its budget is spent
 
 
 def main() -> None:
@@ -37,12 +35,11 @@ def main() -> None:
     rows: dict[str, dict] = {}
     for kind in args.kind:
         for n in args.n:
-            cfg = json.loads(json.dumps(base))  # a deep copy
-            cfg["network"]["kind"] = kind
-            cfg["network"]["n_previous"] = n
-            cfg["optim"]["max_minutes"] = args.minutes
+            cfg = copy.deepcopy(base)
+            cfg["network"].update(kind=kind, n_previous=n)
+            cfg["optim"].update(epochs=EPOCHS, max_minutes=args.minutes)
             tag = "" if kind == "t" else f"-{kind}"
-            cfg["output"]["dir"] = f"{base['output']['dir']}{tag}-n{n}"
+            cfg["output"] = {"dir": f"runs/table1{tag}-n{n}"}
             s = train(cfg)
             last = s["history"][-1]
             rows.setdefault(kind, {})[n] = s["last"]
