@@ -1,11 +1,8 @@
 # SPDX-License-Identifier: MIT
 """How well the simulator transfers: CNN-t on the two real KITTI scans against their ground truth.
 
-.venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir KITTI_SEQUENCE_DIR]
-    [--intensity-scales 0 0.5 2] [--refine CKPT]
+.venv/bin/python tools/kitti_transfer.py [--model CKPT] [--seq-dir SEQ_DIR] [--refine [CKPT]]
 
---intensity-scales: the estimate again with the intensity channel of both scans scaled, which
-shows how much of it the network reads from the reflectance (the simulator's is not KITTI's).
 --refine: the estimate refined (nn.models.refine_translations) on the older scan warped by it and
 the true rotation; with two scans the older one also stands in for the frame before it.
 """
@@ -17,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cnnslam.factories import SHIPPED_REFINER, SHIPPED_TRANSLATION
 from cnnslam.geometry import inv_pose, make_pose
 from cnnslam.io.kitti import KittiOdometryReader
+from cnnslam.nn import shipped
 from cnnslam.nn.models import TranslationModel, refine_translations
 
 DEFAULT_SEQ = Path(__file__).resolve().parents[1].parent / "shared/data/kitti_odometry/sequences/00"
@@ -27,10 +24,9 @@ DEFAULT_SEQ = Path(__file__).resolve().parents[1].parent / "shared/data/kitti_od
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--model", type=Path, default=SHIPPED_TRANSLATION)
+    ap.add_argument("--model", type=Path, default=shipped.TRANSLATION)
     ap.add_argument("--seq-dir", type=Path, default=DEFAULT_SEQ)
-    ap.add_argument("--intensity-scales", type=float, nargs="*", default=[], metavar="S")
-    ap.add_argument("--refine", type=Path, nargs="?", const=SHIPPED_REFINER, metavar="CKPT")
+    ap.add_argument("--refine", type=Path, nargs="?", const=shipped.REFINER, metavar="CKPT")
     args = ap.parse_args()
     reader = KittiOdometryReader(args.seq_dir)
     scans = list(reader)[:2]
@@ -59,13 +55,6 @@ def main() -> None:
         print(f"{'refined':12}" + "".join(f"{v:10.3f}" for v in (*t2, np.linalg.norm(t2))))
         err = np.linalg.norm(t2 - t_gt)
         print(f"refined error {err:.3f} m ({100 * err / np.linalg.norm(t_gt):.1f} % of the step)")
-    for k in args.intensity_scales:
-        a2, b2 = a.copy(), b.copy()
-        a2[2] *= k
-        b2[2] *= k
-        t2 = model.predict_pair(a2, b2)[0]
-        label = f"intens. x{k:g}"
-        print(f"{label:12}" + "".join(f"{v:10.3f}" for v in (*t2, np.linalg.norm(t2))))
 
 
 if __name__ == "__main__":
