@@ -11,6 +11,7 @@ from cnnslam.nn.classification import ClassifierConfig, Comparator
 from cnnslam.nn.models import ClassifierRotationModel, RotationModel, TranslationModel
 from cnnslam.nn.parts import NetConfig
 from cnnslam.nn.regression import OdometryNet
+from cnnslam.training.export import export_checkpoint
 
 torch.set_num_threads(1)
 ENC = {"n_rings": 16, "resolution_deg": 1.0, "height_norm_m": 3.0, "min_depth_m": 1.0}
@@ -83,10 +84,29 @@ def test_classifier_checkpoint(tmp_path):
     np.testing.assert_equal(model.nets["z"].config.n_classes, 5)
 
 
+def test_old_checkpoints_load_without_their_retired_options_and_others_are_refused(tmp_path):
+    """A stored network config may hold options this version no longer has: at the values
+    that made them do nothing they are dropped on loading, otherwise the file is refused."""
+    import json
+
+    net = _net(n_previous=1)
+    p = tmp_path / "old.pt"
+    save_checkpoint(p, net, ENC)
+    blob = torch.load(p, weights_only=True)
+    old = {**json.loads(blob["net_config"]), "linear_depth_m": 0.0, "column_stride": 1}
+    torch.save({**blob, "net_config": json.dumps(old)}, p)
+    loaded, ckpt = load_network(p)
+    assert "linear_depth_m" not in ckpt.net_config and loaded.config == net.config
+    torch.save({**blob, "net_config": json.dumps({**old, "filled_mask": True})}, p)
+    with pytest.raises(CheckpointError, match="filled_mask=True, an option this version"):
+        load_network(p)
+
+
 @pytest.mark.parametrize("kind", ["regression", "classifier"])
-def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
-    """tools/export_model.py --half on a regression network and on a rotation classifier: the
-    shipped file loads, holds float16 weights and the recipe, and gives nearly the same outputs."""
+def test_export_writes_float16_weights_of_either_network(tmp_path, kind):
+    """export_checkpoint(half=True) on a regression network and on a rotation classifier: the
+    file loads, holds float16 weights, the recipe and no optimizer, and gives nearly the same
+    outputs, by as much as it reports."""
     torch.manual_seed(0)
     if kind == "regression":
         net, enc = _net(n_previous=1), ENC
@@ -96,130 +116,45 @@ def test_export_tool_writes_float16_weights_of_either_network(tmp_path, kind):
         enc = {**ENC, "resolution_deg": 0.2}
         inputs = (torch.rand(2, 3, 16, 1800) * 3, torch.rand(2, 5, 3, 16, 1800) * 3)
     src, dst = tmp_path / "last.pt", tmp_path / "shipped.pt"
-    save_checkpoint(src, net, enc, {"epoch": 1})
-    done = _export(src, dst, "--half", "--recipe", "configs/x.yaml")
-    assert done.returncode == 0, done.stderr
+    save_checkpoint(src, net, enc, {"epoch": 1}, optimizer={"state": {}})
+    out = export_checkpoint(src, dst, recipe="recipes/x.yaml", half=True)
+    assert out.rank_change is None and 0 < out.half_change < 0.05
     blob = torch.load(dst, weights_only=True)
+    assert "optimizer" not in blob
     assert all(
         v.dtype == torch.float16 for v in blob["state_dict"].values() if v.is_floating_point()
     )
     loaded, ckpt = load_network(dst)
-    assert ckpt.meta["recipe"] == "configs/x.yaml" and ckpt.meta["weights_dtype"] == "float16"
+    assert ckpt.meta["recipe"] == "recipes/x.yaml" and ckpt.meta["weights_dtype"] == "float16"
+    assert ckpt.meta["exported_from"] == str(src) and ckpt.encoder == enc
     with torch.no_grad():
         a, b = net.eval()(*inputs), loaded.float().eval()(*inputs)
     a, b = (a[0], b[0]) if isinstance(a, tuple) else (a, b)
     torch.testing.assert_close(b, a, atol=0.05, rtol=0.01)
 
 
-def test_export_tool_grows_a_regression_network_and_refuses_to_shrink_it(tmp_path):
-    """--n-previous 3 on an N = 1 file: an N = 3 network with the old outputs (float32, so the
-    float16 flag of the source is dropped); --n-previous on a classifier or to a smaller N fails."""
+def test_export_deepens_and_factors_a_regression_network_and_refuses_a_classifier(tmp_path):
+    """extra_convs and mid_convs: the new convolutions the identity, so the same outputs
+    (float32: the float16 flag of the source dropped); fc_rank: the factored layer, its change
+    reported; a classifier or a shrinking network is a one-line CheckpointError."""
     torch.manual_seed(1)
-    net = _net(n_previous=1)
-    src, dst = tmp_path / "last.pt", tmp_path / "n3.pt"
-    save_checkpoint(src, net, ENC, {"epoch": 1, "weights_dtype": "float16"})
-    done = _export(src, dst, "--n-previous", "3")
-    assert done.returncode == 0, done.stderr
-    grown, ckpt = load_network(dst)
-    assert grown.config.n_previous == 3 and "weights_dtype" not in ckpt.meta
-    x = torch.rand(2, 4, 3, 16, 360) * 3
-    with torch.no_grad():
-        torch.testing.assert_close(grown.eval()(x)[0], net.eval()(x[:, 2:])[0])
-    done = _export(dst, dst, "--n-previous", "2")  # 3 -> 2
-    assert done.returncode != 0 and "grow, not shrink" in done.stderr
-    cls = Comparator(ClassifierConfig(n_rings=16, cols=1800, n_classes=5, max_deg=0.5))
-    save_checkpoint(src, cls, {**ENC, "resolution_deg": 0.2}, {"epoch": 1})
-    done = _export(src, dst, "--n-previous", "3")
-    assert done.returncode != 0 and "for regression networks" in done.stderr
-
-
-def test_export_tool_gives_a_network_a_column_stride_and_its_encoder_the_finer_columns(tmp_path):
-    """--column-stride 2: 720 columns of 0.5 deg in the file's network and encoder, the old
-    outputs on the mean of each two columns; then --filled-mask, the outputs kept."""
-    torch.manual_seed(2)
-    net = _net(n_previous=1)
-    src, dst = tmp_path / "last.pt", tmp_path / "fine.pt"
-    save_checkpoint(src, net, ENC, {"epoch": 1})
-    done = _export(src, dst, "--column-stride", "2")
-    assert done.returncode == 0, done.stderr
-    fine, ckpt = load_network(dst)
-    assert (fine.config.cols, fine.config.column_stride) == (720, 2)
-    assert ckpt.encoder["resolution_deg"] == ENC["resolution_deg"] / 2
-    x = torch.rand(2, 2, 3, 16, 720) * 3
-    with torch.no_grad():
-        a, b = fine.eval()(x)[0], net.eval()(x.unflatten(-1, (360, 2)).mean(-1))[0]
-    torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
-    done = _export(dst, tmp_path / "again.pt", "--column-stride", "2")
-    assert done.returncode != 0 and "column stride already" in done.stderr
-    # --filled-mask on top: the mask's kernel zero, the same outputs.
-    masked = tmp_path / "masked.pt"
-    done = _export(dst, masked, "--filled-mask")
-    assert done.returncode == 0, done.stderr
-    net2, _ = load_network(masked)
-    assert net2.config.filled_mask and net2.config.column_stride == 2
-    with torch.no_grad():
-        torch.testing.assert_close(net2.eval()(x)[0], a)
-
-
-def test_export_tool_widens_a_network_and_names_a_bad_width(tmp_path):
-    """--widths 6 8: the first convolution 6 wide, the outputs kept; a narrower width or a
-    changed last one fails with the reason and no file."""
     net = _net(n_previous=2, batch_norm=True)
-    src, dst = tmp_path / "last.pt", tmp_path / "wide.pt"
-    save_checkpoint(src, net, ENC, {"epoch": 1})
-    done = _export(src, dst, "--widths", "6", "8")
-    assert done.returncode == 0, done.stderr
-    wide, _ = load_network(dst)
-    assert wide.config.channels == [6, 8] and wide.cnn.first.out_channels == 12
+    src, dst = tmp_path / "last.pt", tmp_path / "deep.pt"
+    save_checkpoint(src, net, ENC, {"epoch": 1, "weights_dtype": "float16"})
+    out = export_checkpoint(src, dst, extra_convs=2, mid_convs=1)
+    deep, ckpt = load_network(dst)
+    assert (deep.config.extra_convs, deep.config.mid_convs) == (2, 1) and out.rank_change is None
+    assert "weights_dtype" not in ckpt.meta
     x = torch.rand(2, 3, 3, 16, 360) * 3
     with torch.no_grad():
-        torch.testing.assert_close(wide.eval()(x)[0], net.eval()(x)[0], atol=1e-5, rtol=1e-4)
-    for bad in (["3", "8"], ["6", "12"]):
-        out = tmp_path / "bad.pt"
-        done = _export(src, out, "--widths", *bad)
-        assert done.returncode != 0 and "none narrower, and the last (8) kept" in done.stderr
-        assert "Traceback" not in done.stderr and not out.exists()
-
-
-def _export(src, dst, *flags):
-    """tools/export_model.py SRC DST FLAGS in a fresh interpreter."""
-    return _tool("export_model.py", src, dst, *flags)
-
-
-def test_average_tool_writes_the_weighted_mean_and_refuses_other_architectures(tmp_path):
-    """tools/average_weights.py A B --weights 1 3: every float tensor 0.25 A + 0.75 B (BatchNorm
-    step counts A's), the sources in the meta; a file of another network or bad weights fail."""
-    a, b = _net(n_previous=1, batch_norm=True), _net(n_previous=1, batch_norm=True)
-    torch.manual_seed(5)
-    for p in b.parameters():
-        p.data.add_(torch.randn_like(p))
-    b.state_dict()[next(k for k in b.state_dict() if k.endswith("num_batches_tracked"))].fill_(7)
-    pa, pb, out = tmp_path / "a.pt", tmp_path / "b.pt", tmp_path / "soup.pt"
-    save_checkpoint(pa, a, ENC, {"epoch": 1})
-    save_checkpoint(pb, b, ENC, {"epoch": 2})
-    done = _tool("average_weights.py", pa, pb, "-o", out, "--weights", "1", "3")
-    assert done.returncode == 0, done.stderr
-    soup, ckpt = load_network(out)
-    sa, sb = a.state_dict(), b.state_dict()
-    for k, v in soup.state_dict().items():
-        want = 0.25 * sa[k] + 0.75 * sb[k] if v.is_floating_point() else sa[k]
-        torch.testing.assert_close(v, want, rtol=1e-6, atol=1e-6)
-    assert ckpt.meta["weights"] == [1.0, 3.0] and ckpt.meta["averaged_from"] == [str(pa), str(pb)]
-    other = tmp_path / "n2.pt"
-    save_checkpoint(other, _net(n_previous=2, batch_norm=True), ENC, {})
-    done = _tool("average_weights.py", pa, other, "-o", tmp_path / "x.pt")
-    assert done.returncode != 0 and "another architecture" in done.stderr
-    done = _tool("average_weights.py", pa, pb, "-o", tmp_path / "x.pt", "--weights", "1", "-1")
-    assert done.returncode != 0 and "non-negative" in done.stderr
+        torch.testing.assert_close(deep.eval()(x)[0], net.eval()(x)[0])
+    out = export_checkpoint(dst, tmp_path / "small.pt", fc_rank=4)
+    small, _ = load_network(tmp_path / "small.pt")
+    assert small.config.fc_rank == 4 and out.rank_change > 0
+    with pytest.raises(CheckpointError, match="gain, not lose"):
+        export_checkpoint(dst, tmp_path / "x.pt", extra_convs=1)
+    cls = Comparator(ClassifierConfig(n_rings=16, cols=1800, n_classes=5, max_deg=0.5))
+    save_checkpoint(src, cls, {**ENC, "resolution_deg": 0.2}, {"epoch": 1})
+    with pytest.raises(CheckpointError, match="for regression networks"):
+        export_checkpoint(src, tmp_path / "x.pt", fc_rank=4)
     assert not (tmp_path / "x.pt").exists()
-
-
-def _tool(name, *args):
-    """tools/NAME ARGS in a fresh interpreter."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    tool = Path(__file__).resolve().parents[1] / "tools" / name
-    cmd = [sys.executable, str(tool), *map(str, args)]
-    return subprocess.run(cmd, capture_output=True, text=True)

@@ -48,7 +48,33 @@ def test_shipped_checkpoints_load_without_pickled_objects():
             "height_norm_m": 3.0,
             "min_depth_m": 1.0,
         }
-        assert ckpt.net_config["kind"] in kinds and ckpt.meta["recipe"].startswith("configs/train/")
+        assert ckpt.net_config["kind"] in kinds
+
+
+# Each shipped file and the recipe step whose export it is (recipes/README.md).
+LAST_STEPS = {
+    shipped.TRANSLATION: "cnn_t/27_mid2_distance.yaml",
+    shipped.REFINER: "cnn_t_refine/03_by_elevation.yaml",
+    shipped.ROTATION: "cnn_r/01_rotation.yaml",
+    ROOT / "benchmarks/models/yaw_classifier.pt": "classifiers/03_yaw_sectors.yaml",
+    ROOT / "benchmarks/models/roll_classifier.pt": "classifiers/05_roll.yaml",
+    ROOT / "benchmarks/models/pitch_classifier.pt": "classifiers/07_pitch.yaml",
+}
+
+
+@pytest.mark.parametrize("path", list(LAST_STEPS), ids=lambda p: p.name)
+def test_the_last_recipe_step_builds_the_shipped_network_and_encoder(path):
+    from cnnslam.lidar.encoding import Encoder
+    from cnnslam.nn.checkpoint import build_network, load_network
+    from cnnslam.training import load_train_config
+    from cnnslam.training.trainer import _net_config
+
+    net, ckpt = load_network(path)
+    cfg = load_train_config(ROOT / "recipes" / LAST_STEPS[path])
+    enc = Encoder(ckpt.encoder["n_rings"], cfg.encoding.resolution_deg,
+                  cfg.encoding.height_norm_m, cfg.encoding.min_depth_m)  # fmt: skip
+    assert enc.settings.to_dict() == ckpt.encoder
+    assert build_network(_net_config(cfg, enc)).config == net.config
 
 
 CLASSIFIERS = {

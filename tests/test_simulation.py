@@ -200,44 +200,58 @@ def test_encoded_drive_matches_the_log_encoded_by_the_trainer(tmp_path):
         load_encoded(tmp_path / "a.images.npy", Encoder(16, resolution_deg=0.5))
 
 
-def test_half_sets_keep_the_matrices_and_coarse_sets_read_with_columns_repeated(tmp_path):
-    """--half stores float16 (rounding only); a 1 deg set is read at 0.5 deg only when asked,
-    each cone filling the two fine cones of its bearings, and other layouts are refused."""
+def test_half_sets_keep_the_matrices_rounded_and_are_read_as_float32_samples(tmp_path):
+    """--half stores float16 (rounding only); the trainer's samples read them as float32."""
     from cnnslam.lidar.encoding import Encoder
     from cnnslam.simulation.dataset import build_dataset
     from cnnslam.training.datasets import PairDataset, load_encoded
 
-    coarse, fine = Encoder(16, 1.0), Encoder(16, 0.5)
+    enc = Encoder(16, 1.0)
     cfg = {"sequences": [{"name": "a", "world": "urban", "sensor": "vlp16", "seconds": 2.5,
                           "seed": 4}]}  # fmt: skip
-    build_dataset(cfg, tmp_path / "full", encoder=coarse)
-    build_dataset(cfg, tmp_path / "half", encoder=coarse, half=True)
-    full = load_encoded(tmp_path / "full" / "a.images.npy", coarse)
-    half = load_encoded(tmp_path / "half" / "a.images.npy", coarse)
+    build_dataset(cfg, tmp_path / "full", encoder=enc)
+    build_dataset(cfg, tmp_path / "half", encoder=enc, half=True)
+    full = load_encoded(tmp_path / "full" / "a.images.npy", enc)
+    half = load_encoded(tmp_path / "half" / "a.images.npy", enc)
     assert (full.images.dtype, half.images.dtype) == (np.float32, np.float16)
     np.testing.assert_allclose(half.images, full.images, rtol=1e-3, atol=1e-3)
     assert not np.array_equal(half.images, full.images)  # rounded, not the same bytes
     np.testing.assert_array_equal(half.motion, full.motion)
-
-    up = load_encoded(tmp_path / "full" / "a.images.npy", fine, upsample_coarse=True)
-    assert up.images.shape == (len(full), 3, 16, 720) and len(up) == len(full) == 25
-    one = up.images[3]
-    np.testing.assert_array_equal(one[..., 0::2], full.images[3])
-    np.testing.assert_array_equal(one[..., 1::2], full.images[3])
-    np.testing.assert_array_equal(up.images[1:8:3][..., 201], full.images[1:8:3][..., 100])
-    pairs = PairDataset([up], 2, "t", np.ones(3), augment_yaw_deg=5.0, mirror_prob=1.0)
+    pairs = PairDataset([half], 2, "t", np.ones(3), augment_yaw_deg=5.0, mirror_prob=1.0)
     x, y = pairs[len(pairs) - 1][:2]
-    assert tuple(x.shape) == (3, 3, 16, 720) and np.isfinite(x.numpy()).all()
+    assert x.numpy().dtype == np.float32 and tuple(x.shape) == (3, 3, 16, 360)
     assert tuple(y.shape) == (3,) and float(y[0]) > 0.05  # moving forward
     with pytest.raises(Exception, match="encoded with"):
-        load_encoded(tmp_path / "full" / "a.images.npy", fine)  # not asked
-    with pytest.raises(Exception, match="encoded with"):
-        load_encoded(tmp_path / "full" / "a.images.npy", Encoder(16, 0.4), upsample_coarse=True)
-    with pytest.raises(Exception, match="encoded with"):
-        load_encoded(tmp_path / "full" / "a.images.npy", Encoder(32, 0.5), upsample_coarse=True)
-    build_dataset(cfg, tmp_path / "fine", encoder=fine)
-    with pytest.raises(Exception, match="encoded with"):  # finer than wanted: no
-        load_encoded(tmp_path / "fine" / "a.images.npy", coarse, upsample_coarse=True)
+        load_encoded(tmp_path / "full" / "a.images.npy", Encoder(16, 0.5))
+
+
+def test_encoded_sets_round_trip_without_torch(tmp_path):
+    """The encoded-set format (cnnslam.lidar.encoded_set) and the dataset builder import no
+    torch; a drive written is read back whole, and one without its .json is not complete."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, cnnslam.simulation, cnnslam.simulation.dataset, cnnslam.lidar.encoded_set;"
+        "assert 'torch' not in sys.modules, 'torch imported'"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    from cnnslam.lidar.encoded_set import is_complete, read_encoded, save_encoded
+
+    images = np.arange(2 * 3 * 4 * 6, dtype=np.float16).reshape(2, 3, 4, 6)
+    motion = np.stack([np.eye(4), np.eye(4)])
+    motion[1, 0, 3] = 0.5
+    settings = {"n_rings": 4, "resolution_deg": 60.0, "height_norm_m": 3.0, "min_depth_m": 1.0}
+    save_encoded(tmp_path / "d", images, motion, {"encoder": settings, "seed": 3})
+    got, got_motion, got_settings = read_encoded(tmp_path / "d.images.npy")
+    np.testing.assert_array_equal(got, images)
+    np.testing.assert_array_equal(got_motion, motion)
+    assert got_settings == settings and is_complete(tmp_path / "d")
+    (tmp_path / "d.json").unlink()
+    assert not is_complete(tmp_path / "d")
+    with pytest.raises(ValueError, match="encoder settings"):
+        save_encoded(tmp_path / "e", images, motion, {"seed": 3})
 
 
 def test_chunks_cut_a_trajectory_into_short_drives_in_new_worlds(tmp_path):

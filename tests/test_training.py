@@ -146,30 +146,6 @@ def test_yaw_augmentation_turns_targets_with_the_columns():
     assert len(shifts) > 1 and max(abs(s) for s in shifts) <= 20
 
 
-def test_stride_and_reverse_augmentation_targets():
-    from cnnslam.geometry import inv_pose
-
-    enc = Encoder(16)
-    seq = datasets.synthetic_sequence(8, enc, seed=4)
-    T = datasets._compose(seq.motion)
-    ds = datasets.PairDataset([seq], 1, "Rt", np.ones(6), seed=0, max_stride=3, reverse_prob=0.5)
-    seen = set()
-    for _ in range(40):
-        x, y = ds[5]  # frame 6 of the sequence (index starts at frame 1)
-        f = 6
-        matches = []
-        for s in (1, 2, 3):
-            for rev in (False, True):
-                a, b = (f, f - s) if rev else (f - s, f)
-                want = datasets.motion_targets((inv_pose(T[a]) @ T[b])[None])[0]
-                frames = np.stack([seq.images[a], seq.images[b]])
-                if np.array_equal(x.numpy(), frames) and np.allclose(y.numpy(), want, atol=1e-5):
-                    matches.append((s, rev))
-        assert len(matches) == 1
-        seen.add(matches[0])
-    assert len(seen) == 6  # every stride, both directions
-
-
 def test_mirror_augmentation_reflects_frames_and_motion():
     enc = Encoder(16)
     seq = datasets.synthetic_sequence(6, enc, seed=4)
@@ -579,188 +555,6 @@ def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path
         load_train_config({"optim": {"ema_decay": 1.0}})
 
 
-def test_kept_epochs_are_the_average_after_each_epoch(tmp_path):
-    from cnnslam.nn.checkpoint import load_checkpoint
-
-    optim = {"epochs": 2, "max_steps_per_epoch": 2, "loss": "mse", "ema_decay": 0.5}
-    train(_cfg(tmp_path, optim=optim, output={"keep_epochs": True}))
-    run = tmp_path / "run"
-    assert sorted(p.name for p in run.glob("*-e*.pt")) == ["ema-e1.pt", "ema-e2.pt"]
-    kept = {n: load_checkpoint(run / f"ema-e{n}.pt") for n in (1, 2)}
-    assert [kept[n].meta["epoch"] for n in (1, 2)] == [1, 2]
-    final = load_checkpoint(run / "ema.pt").state_dict
-    for k, v in kept[2].state_dict.items():
-        torch.testing.assert_close(v, final[k], atol=0, rtol=0)
-    assert any(not torch.equal(v, final[k]) for k, v in kept[1].state_dict.items())
-    # Without the average, the weights themselves.
-    train(_cfg(tmp_path / "plain", optim={**optim, "ema_decay": 0.0}, output={"keep_epochs": True}))
-    assert sorted(p.name for p in (tmp_path / "plain" / "run").glob("*-e*.pt")) == [
-        "last-e1.pt",
-        "last-e2.pt",
-    ]
-
-
-def test_drift_windows_are_runs_of_consecutive_samples_with_one_augmentation():
-    enc = Encoder(16)
-    seq = datasets.synthetic_sequence(10, enc, seed=5)
-    plain = datasets.PairDataset([seq], 2, "t", np.ones(3))
-    runs = datasets.WindowDataset([seq], 2, "t", np.ones(3), window=4)
-    assert len(runs) == 10 - 2 - 4 + 1  # runs ending inside the drive only
-    x, y = runs[1]
-    assert x.shape == (4, 3, 3, 16, 360) and y.shape == (4, 3)
-    for j in range(4):
-        np.testing.assert_array_equal(x[j].numpy(), plain[1 + j][0].numpy())
-        np.testing.assert_array_equal(y[j].numpy(), plain[1 + j][1].numpy())
-    mirrored = datasets.WindowDataset([seq], 2, "t", np.ones(3), window=4, seed=1, mirror_prob=0.5)
-    kinds = set()
-    for _ in range(20):
-        x, _ = mirrored[0]
-        same = [np.array_equal(x[j].numpy(), plain[j][0].numpy()) for j in range(4)]
-        assert len(set(same)) == 1  # the whole run mirrored or none of it
-        kinds.add(same[0])
-    assert kinds == {True, False}
-    with pytest.raises(ConfigError, match="at least 2"):
-        datasets.WindowDataset([seq], 2, "t", np.ones(3), window=1)
-
-
-def test_drift_loss_weighs_an_error_repeated_over_a_run_by_its_length():
-    from cnnslam.training.trainer import _loss
-
-    def model_erring(err):
-        def model(x):
-            assert x.shape == (8, 2, 3, 2, 2)  # two runs of four samples, flattened
-            return err.reshape(8, 3), torch.zeros(8, 3)
-
-        return model
-
-    x, y = torch.zeros(2, 4, 2, 3, 2, 2), torch.zeros(2, 4, 3)
-    e = 0.1
-    steady = torch.full((2, 4, 3), e)  # the same error every frame: drift 4e over a run
-    swinging = e * torch.tensor([1.0, -1.0, 1.0, -1.0]).reshape(1, 4, 1).expand(2, 4, 3)
-
-    def loss(err, w):
-        return float(_loss(model_erring(err), (x, y), False, False, "cpu", w))
-
-    assert loss(steady, 0.0) == pytest.approx(loss(swinging, 0.0))  # per frame: alike
-    # Weight 0.5: 0.5 * (4e)^2 / 4 = 2 e^2 more for the steady error, nothing for the swinging.
-    assert loss(steady, 0.5) - loss(steady, 0.0) == pytest.approx(2 * e**2)
-    assert loss(swinging, 0.5) == pytest.approx(loss(swinging, 0.0))
-
-
-def test_training_on_drift_windows_and_its_config_errors(tmp_path):
-    cfg = _cfg(
-        tmp_path,
-        data={"drift_window": 4},
-        optim={"epochs": 1, "loss": "mse", "drift_loss_weight": 1.0, "max_steps_per_epoch": 3},
-    )
-    s = train(cfg)
-    assert np.isfinite(s["history"][0]["train_loss"]) and s["train_samples"] == 2 * (24 - 1 - 3)
-    bad = _cfg(tmp_path, data={"drift_window": 3}, optim={"drift_loss_weight": 1.0})
-    with pytest.raises(ConfigError, match="not a multiple"):
-        train(bad)
-    with pytest.raises(ConfigError, match="drift_window >= 2"):
-        train(_cfg(tmp_path, optim={"drift_loss_weight": 1.0}))
-
-
-def test_speed_balanced_sampling_weighs_each_speed_bin_alike():
-    enc = Encoder(16)
-    seq = datasets.synthetic_sequence(6, enc, seed=2)
-    # Four sweeps of 0.5 m and one of 1.5 m (bins of 0.2 m: 2 and 7).
-    seq.motion[1:] = make_pose(np.eye(3), [0.5, 0.0, 0.0])
-    seq.motion[5] = make_pose(np.eye(3), [1.5, 0.0, 0.0])
-    ds = datasets.PairDataset([seq], 1, "t", np.ones(3))
-    np.testing.assert_allclose(ds.speeds(), [0.5, 0.5, 0.5, 0.5, 1.5])
-    np.testing.assert_allclose(ds.speed_weights(0.0), np.full(5, 0.2))
-    np.testing.assert_allclose(ds.speed_weights(1.0), [0.125] * 4 + [0.5])  # each bin half
-    w = ds.speed_weights(0.5)  # 1/sqrt(4) against 1: the fast sweep a third of the draws
-    assert w[-1] == pytest.approx(1 / 3) and w[0] == pytest.approx(1 / 6)
-
-
-def test_training_with_speed_balance_and_its_config_errors(tmp_path):
-    cfg = _cfg(tmp_path, data={"speed_balance": 1.0}, optim={"epochs": 1, "loss": "mse"})
-    s = train(cfg)
-    cfg["output"]["dir"] = str(tmp_path / "again")
-    assert train(cfg)["weights_sha256"] == s["weights_sha256"]  # seeded draws
-    bad = _classifier_cfg(tmp_path, "z", 0.5, 5, data={"speed_balance": 0.5})
-    with pytest.raises(ConfigError, match="not classifiers"):
-        train(bad)
-    with pytest.raises(ConfigError):
-        train(_cfg(tmp_path, data={"speed_balance": 1.5}))
-
-
-def test_frozen_cnn_part_keeps_its_weights_and_statistics_while_the_head_trains(tmp_path):
-    first = train(_cfg(tmp_path, network={"batch_norm": True}, optim={"epochs": 1}))
-    cfg = _cfg(
-        tmp_path,
-        network={"batch_norm": True},
-        optim={"epochs": 2, "loss": "mse", "lr": 1e-2, "freeze_cnn": True, "ema_decay": 0.9},
-        output={"dir": str(tmp_path / "head")},
-    )
-    cfg["init_from"] = first["last"]
-    s = train(cfg)
-    a = torch.load(first["last"], weights_only=True)["state_dict"]
-    for name in ("last.pt", "ema.pt"):
-        b = torch.load(tmp_path / "head" / name, weights_only=True)["state_dict"]
-        cnn = [k for k in a if k.startswith("cnn.")]
-        assert any("running_var" in k for k in cnn)
-        for k in cnn:  # weights and BatchNorm statistics as loaded
-            torch.testing.assert_close(a[k], b[k], msg=f"{name}: {k}")
-        assert not torch.equal(a["head.2.weight"], b["head.2.weight"])
-    assert np.isfinite(s["history"][-1]["train_loss"])
-    del cfg["init_from"]
-    with pytest.raises(ConfigError, match="needs init_from"):
-        train(cfg)
-    bad = _classifier_cfg(tmp_path, "z", 0.5, 5)
-    bad["optim"]["freeze_cnn"] = True
-    with pytest.raises(ConfigError, match="not classifiers"):
-        train(bad)
-
-
-def test_the_depth_kernel_trains_at_its_own_rate_and_on_the_cosine(tmp_path):
-    net = {"linear_depth_m": 50.0, "linear_depth_xy": True}
-    optim = {"epochs": 2, "lr": 1e-3, "lr_schedule": "cosine", "lr_min": 1e-5,
-             "depth_kernel_lr_scale": 20.0}  # fmt: skip
-    s = train(_cfg(tmp_path, network=net, optim=optim))
-    ckpt = torch.load(s["last"], weights_only=True)
-    groups = ckpt["optimizer"]["param_groups"]
-    assert len(groups) == 2 and groups[1]["lr_scale"] == 20.0
-    assert groups[1]["lr"] == pytest.approx(20.0 * groups[0]["lr"])
-    assert 1e-5 <= groups[0]["lr"] < 0.6e-3  # the cosine, past half-way, for both
-    # The kernel started at zero and was trained; the network file holds it.
-    assert float(ckpt["state_dict"]["cnn.depth_kernel"].abs().sum()) > 0
-    model = TranslationModel.load(s["last"])
-    assert model.net.config.linear_depth_xy
-    with pytest.raises(ConfigError, match="depth_kernel_lr_scale"):
-        train(_cfg(tmp_path, network=net, optim={**optim, "depth_kernel_lr_scale": 0.0}))
-
-
-def test_the_mask_kernel_trains_at_its_own_rate(tmp_path):
-    optim = {"epochs": 1, "lr": 1e-3, "mask_kernel_lr_scale": 10.0}
-    s = train(_cfg(tmp_path, network={"filled_mask": True}, optim=optim))
-    ckpt = torch.load(s["last"], weights_only=True)
-    groups = ckpt["optimizer"]["param_groups"]
-    assert len(groups) == 2 and groups[1]["lr"] == pytest.approx(10.0 * groups[0]["lr"])
-    assert float(ckpt["state_dict"]["cnn.mask_kernel"].abs().sum()) > 0
-    assert TranslationModel.load(s["last"]).net.config.filled_mask
-
-
-def test_the_first_kernel_trains_at_its_own_rate():
-    from cnnslam.nn.regression import NetConfig, OdometryNet
-    from cnnslam.training.trainer import OptimSection, _param_groups
-
-    net = OdometryNet(NetConfig(n_rings=16, channels=[4, 8, 8], hidden=12)).with_column_stride(2)
-    groups = _param_groups(net, OptimSection(lr=1e-3, first_kernel_lr_scale=10.0))
-    first = net.cnn.first.weight
-    assert len(groups) == 2 and len(groups[1]["params"]) == 1 and groups[1]["params"][0] is first
-    assert groups[1]["lr"] == pytest.approx(1e-2) and groups[0]["lr"] == pytest.approx(1e-3)
-    assert all(p is not first for p in groups[0]["params"])
-    n_trained = sum(p.numel() for g in groups for p in g["params"])
-    assert n_trained == sum(p.numel() for p in net.parameters())
-    assert len(_param_groups(net, OptimSection(lr=1e-3))) == 1  # scale 1: the groups of old
-    with pytest.raises(ValueError, match="first_kernel_lr_scale"):
-        OptimSection(first_kernel_lr_scale=0.0)
-
-
 def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     from cnnslam.training.trainer import _loss, distance_weights
 
@@ -777,7 +571,7 @@ def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     x, y = torch.zeros(2, 2, 3, 2, 2), 2.0 * t[:2]  # a 0.3 m and a 1 m step
 
     def loss(nll, c):
-        return float(_loss(Erring(), (x, y), nll, False, "cpu", 0.0, c))
+        return float(_loss(Erring(), (x, y), nll, False, "cpu", c))
 
     # L2: mean of w e^2 = (2.4 + 1) / 2 * 0.01 instead of 0.01; the variance term is the same.
     assert loss(False, 0.2) - loss(False, 0.0) == pytest.approx(0.007, abs=1e-6)
@@ -838,8 +632,6 @@ def test_training_a_refiner_and_its_config_errors(tmp_path):
     )
     s = train(cfg)
     assert np.isfinite(s["history"][0]["train_loss"]) and np.isfinite(s["history"][0]["val_loss"])
-    with pytest.raises(ConfigError, match="consecutive frames in order"):
-        train(_cfg(tmp_path, data={"refine_sigma_m": [0.05] * 3, "augment_max_stride": 2}))
     with pytest.raises(ConfigError, match="need data.refine_sigma_m"):
         train(_cfg(tmp_path, data={"refine_rel": 0.05}))
     with pytest.raises(ConfigError, match="refine_warp need data.refine_sigma_m"):

@@ -24,6 +24,14 @@ from cnnslam.nn.regression import OdometryNet
 log = logging.getLogger(__name__)
 
 FORMAT = "cnnslam-checkpoint/1"
+# Network options that older checkpoints record, at the values that made them do nothing; a
+# file with any other value holds a network this code no longer builds.
+RETIRED_OPTIONS = {
+    "linear_depth_m": 0.0,
+    "linear_depth_xy": False,
+    "column_stride": 1,
+    "filled_mask": False,
+}
 
 
 @dataclass
@@ -35,6 +43,21 @@ class Checkpoint:
     encoder: dict  # EncoderSettings.to_dict()
     meta: dict  # training metadata: epoch, losses, data, seed...
     optimizer: dict | None = None
+
+
+def current_net_config(net_config: dict, where: str = "checkpoint") -> dict:
+    """A stored network config without the retired options it records at their no-op values;
+    CheckpointError if one is set to anything else."""
+    if not isinstance(net_config, dict) or net_config.get("kind") == "classifier":
+        return net_config
+    cfg = dict(net_config)
+    for key, off in RETIRED_OPTIONS.items():
+        if key in cfg and cfg.pop(key) != off:
+            raise CheckpointError(
+                f"{where}: its network uses {key}={net_config[key]!r}, an option this version "
+                "no longer has; use the cnnslam release that trained it"
+            )
+    return cfg
 
 
 def build_network(net_config: dict) -> nn.Module:
@@ -83,9 +106,13 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not a cnnslam checkpoint (expected format {FORMAT})")
     try:
+        net_config = json.loads(blob["net_config"])
+    except (KeyError, TypeError, json.JSONDecodeError) as e:
+        raise CheckpointError(f"{path}: checkpoint is missing or garbles {e}") from None
+    try:
         return Checkpoint(
             state_dict=blob["state_dict"],
-            net_config=json.loads(blob["net_config"]),
+            net_config=current_net_config(net_config, str(path)),
             encoder=json.loads(blob["encoder"]),
             meta=json.loads(blob["meta"]),
             optimizer=blob.get("optimizer"),

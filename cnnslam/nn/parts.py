@@ -20,14 +20,6 @@ import torch
 from torch import nn
 
 N_IN = 3  # channels of one encoded frame
-# The derived depth channel in metres: Adam moves a new (zero) kernel by about its learning rate
-# a step whatever the input's scale, so in tens of metres it learned ten times slower in what the
-# network outputs (session 20: after 400 steps its kernel was 1/150 of the log depth's).
-LINEAR_DEPTH_UNIT_M = 1.0
-# A cell the encoder filled by interpolation lies on the straight line between its row
-# neighbours in all three channels; a cell with points does not (session 21: a second difference
-# over this in some channel marked the cells with points of two HDL-64 scans to 1 in 23,040).
-FILLED_TOLERANCE = 1e-5
 
 
 @dataclass
@@ -45,18 +37,6 @@ class NetConfig:
     # The same before the last convolution, after the pooling before it (16 x 90 at the middle
     # width for a 64 x 360 input): depth where the features still hold a column per 4 degrees.
     mid_convs: int = 0
-    # > 0: the first layer also reads the depth itself, min(d - 1 m, cap) in metres with this
-    # cap, derived inside the network from the log depth (CnnPart.depth_inputs, depth_kernel).
-    linear_depth_m: float = 0.0
-    # With linear_depth_m: that depth as two channels instead, along the cell's bearing (x, y).
-    linear_depth_xy: bool = False
-    # > 1: frames of `cols` columns (R / s degrees each) read by a first layer of width 3 s and
-    # stride s, so every layer after it sees what it sees at R (cols / s columns): finer
-    # cells, where the cell means of the coarse ones lose part of a step (CnnPart.first).
-    column_stride: int = 1
-    # The first layer also reads each frame's mask of the cells that hold points (1) and those
-    # the encoder interpolated (0), derived inside the network (CnnPart.filled_mask).
-    filled_mask: bool = False
     hidden: int = 128  # fully connected layer after the concatenated pair features
     # > 0: that layer's weight as a product of rank fc_rank (two linear maps). It holds nearly
     # all the weights (N * 23040 inputs); rank 48 keeps the model at a few MB (regression.py).
@@ -74,7 +54,7 @@ class NetConfig:
 
     def feature_shape(self) -> tuple[int, int, int]:
         """[C, H, W] of one pair's features after the CNN part."""
-        h, w = self.n_rings, self.cols // self.column_stride
+        h, w = self.n_rings, self.cols
         for _ in self.channels:
             h, w = h // 2, w // 2
         return (self.channels[-1], h, w)
@@ -87,18 +67,9 @@ class NetConfig:
             raise ValueError(f"network kind must be t, R or Rt, found {self.kind!r}")
         if self.n_previous < 1:
             raise ValueError(f"n_previous must be >= 1, found {self.n_previous}")
-        for name in ("extra_convs", "mid_convs", "linear_depth_m"):
+        for name in ("extra_convs", "mid_convs"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, found {getattr(self, name)}")
-        if self.linear_depth_xy and self.linear_depth_m <= 0:
-            raise ValueError("linear_depth_xy needs linear_depth_m > 0 (the depth cap)")
-        if self.column_stride < 1 or self.cols % self.column_stride:
-            raise ValueError(
-                f"column_stride must be >= 1 and divide cols={self.cols},"
-                f" found {self.column_stride}"
-            )
-        if self.column_stride > 1 and self.linear_depth_m > 0:
-            raise ValueError("column_stride > 1 and linear_depth_m: one or the other")
         if self.mid_convs and len(self.channels) < 2:
             raise ValueError(f"mid_convs need two or more convolutions, found {self.channels}")
         if not 0 <= self.fc_rank <= self.hidden:
@@ -136,33 +107,12 @@ class CnnPart(nn.Module):
         batch_norm: bool = False,
         extra_convs: int = 0,
         mid_convs: int = 0,
-        linear_depth_m: float = 0.0,
-        linear_depth_xy: bool = False,
-        column_stride: int = 1,
-        filled_mask: bool = False,
     ) -> None:
         super().__init__()
         c1 = channels[0]
         self.c1 = c1
-        self.linear_depth_m = float(linear_depth_m)
-        self.linear_depth_xy = bool(linear_depth_xy) and self.linear_depth_m > 0
         # One convolution gives both halves [W_a | W_b] of the pair's first layer for a frame.
-        # With column stride s its output column j covers the input columns s (j - 1) to
-        # s (j + 2) - 1: the three coarse columns a 3 x 3 kernel covers at R.
-        s = int(column_stride)
-        self.first_kw = {"stride": (1, s), "padding": (1, s)}
-        self.first = nn.Conv2d(N_IN, 2 * c1, (3, 3 * s), bias=False, **self.first_kw)
-        if self.linear_depth_m > 0:
-            # The derived depth channels' kernel K, applied as W_a = K to the current frame and
-            # W_b = -K to the older one: the pair's depth difference (a forward step, some
-            # metres) and not the depths themselves (up to the cap), whose sum would swamp it.
-            n_depth = 2 if self.linear_depth_xy else 1
-            self.depth_kernel = nn.Parameter(torch.zeros(c1, n_depth, 3, 3))
-        if filled_mask:
-            # Its kernel per frame, [W_a | W_b] like the first layer's: where each frame of the
-            # pair has points.
-            self.mask_kernel = nn.Parameter(torch.zeros(2 * c1, 1, *self.first.kernel_size))
-        self.filled = bool(filled_mask)
+        self.first = nn.Conv2d(N_IN, 2 * c1, 3, padding=1, bias=False)
         self.first_bias = nn.Parameter(torch.zeros(c1))
 
         def norm(c: int) -> list[nn.Module]:
@@ -179,57 +129,18 @@ class CnnPart(nn.Module):
         layers += [ResidualConv(channels[-1], batch_norm) for _ in range(extra_convs)]
         self.rest = nn.Sequential(*layers)
 
-    def depth_inputs(self, x: torch.Tensor) -> torch.Tensor:
-        """[B, 3, H, W] frames -> [B, 1, H, W] the depth itself, or [B, 2, H, W] its x and y
-        (linear_depth_xy). The paper's log depth (Sec. III-A) makes a forward step read as a
-        depth change divided by the depth, so a translation is only a nonlinear function of a
-        pair, one that depends on how far the scene is; the depth change itself is linear in
-        the pair. Rows without points (log depth 0) and depths at the 1 m floor give 0; the cap
-        keeps far edges from dominating. Along the bearing of the cell's centre, (d cos a,
-        d sin a), a forward step changes x by the same amount ahead of the sensor and behind."""
-        d = (torch.exp(x[:, 1:2]) - 1.0).clamp(0.0, self.linear_depth_m) / LINEAR_DEPTH_UNIT_M
-        if not self.linear_depth_xy:
-            return d
-        # Column c covers azimuths [c R - 180, (c + 1) R - 180) deg (encoding.py).
-        cols = x.shape[-1]
-        a = (torch.arange(cols, dtype=x.dtype, device=x.device) + 0.5) * (2 * torch.pi / cols)
-        a = a - torch.pi
-        return torch.cat([d * torch.cos(a), d * torch.sin(a)], dim=1)
-
-    @staticmethod
-    def filled_mask(x: torch.Tensor) -> torch.Tensor:
-        """[B, 3, H, W] frames -> [B, 1, H, W]: 1 where a cell holds points, 0 where the encoder
-        interpolated it (Sec. III-A: linearly from its row neighbours, wrapping) or its row is
-        empty. The paper's matrix does not say which is which; a learned reader of a pair
-        should not take an interpolated span for a surface that moved."""
-        d2 = torch.roll(x, 1, -1) - 2 * x + torch.roll(x, -1, -1)
-        return (d2.abs() > FILLED_TOLERANCE).any(dim=1, keepdim=True).to(x.dtype)
-
     def frame_features(self, x: torch.Tensor) -> torch.Tensor:
         """[B, 3, H, W] frames -> [B, 2*c1, H, W]: responses to W_a (current) then W_b (older)."""
-        out = self.first(x)
-        if self.filled:
-            out = out + nn.functional.conv2d(self.filled_mask(x), self.mask_kernel, **self.first_kw)
-        if self.linear_depth_m <= 0:
-            return out
-        k = nn.functional.conv2d(self.depth_inputs(x), self.depth_kernel, padding=1)
-        return torch.cat([out[:, : self.c1] + k, out[:, self.c1 :] - k], dim=1)
+        return self.first(x)
 
     def pair_input(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
         """Raw frames M_n, M_{n-k} ([B, 3, H, W] each) -> pair features, the first layer as
         one 6-channel convolution. The same function as pairs(frame_features(.)), cheaper to
         train: slicing the shared responses costs more in the backward pass than it saves."""
         w = self.first.weight
-        w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3 s] = [W_a | W_b]
+        w_pair = torch.cat([w[: self.c1], w[self.c1 :]], dim=1)  # [c1, 6, 3, 3] = [W_a | W_b]
         x = torch.cat([cur, old], dim=1)
-        pre = nn.functional.conv2d(x, w_pair, self.first_bias, **self.first_kw)
-        if self.filled:
-            m, k = torch.cat([self.filled_mask(cur), self.filled_mask(old)], 1), self.mask_kernel
-            k_pair = torch.cat([k[: self.c1], k[self.c1 :]], dim=1)  # [c1, 2, 3, 3 s]
-            pre = pre + nn.functional.conv2d(m, k_pair, **self.first_kw)
-        if self.linear_depth_m > 0:
-            diff = self.depth_inputs(cur) - self.depth_inputs(old)
-            pre = pre + nn.functional.conv2d(diff, self.depth_kernel, padding=1)
+        pre = nn.functional.conv2d(x, w_pair, self.first_bias, padding=1)
         return self.rest(pre.contiguous(memory_format=torch.channels_last))
 
     def pairs(self, cur: torch.Tensor, old: torch.Tensor) -> torch.Tensor:

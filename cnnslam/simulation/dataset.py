@@ -12,6 +12,7 @@ import yaml
 
 from cnnslam.errors import SimulationError
 from cnnslam.io.atomic import atomic_write
+from cnnslam.lidar.encoded_set import is_complete
 from cnnslam.simulation.log import gt_path_for, simulate_encoded, simulate_log
 
 log = logging.getLogger(__name__)
@@ -188,9 +189,7 @@ def build_dataset(
         args = {key: v for key, v in seq.items() if key not in ("name", "split")}
         # The ground truth (or the .json) is written last: its presence marks a finished one.
         if encoder is not None:
-            from cnnslam.training.datasets import encoded_files  # imports torch: only here
-
-            if encoded_files(out / name)[2].is_file():
+            if is_complete(out / name):
                 done.append(name)
             else:
                 simulate_encoded(out / name, encoder, half=half, **args)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +21,6 @@ from torch.utils.data import Dataset
 from cnnslam.errors import ConfigError, InputError
 from cnnslam.geometry import (
     interpolate_poses,
-    inv_pose,
     make_pose,
     rot_x,
     rot_y,
@@ -30,7 +28,12 @@ from cnnslam.geometry import (
     so3_log,
     step_motions,
 )
-from cnnslam.io.atomic import atomic_write
+from cnnslam.lidar.encoded_set import (  # save_encoded: simulation.log still imports it here
+    ENCODED_SUFFIX,
+    read_encoded,
+    save_encoded,
+    save_npy,
+)
 from cnnslam.lidar.encoding import (
     MIRROR_SIGN,
     Encoder,
@@ -99,8 +102,8 @@ def encode_log(path: str | Path, encoder: Encoder, cache_dir: str | Path) -> Seq
     images = []
     motion = _read_log(path, lambda scan: images.append(encoder.encode_scan(scan)))
     Path(cache_dir).mkdir(parents=True, exist_ok=True)
-    _save_npy(img_path, np.stack(images))
-    _save_npy(mot_path, motion)
+    save_npy(img_path, np.stack(images))
+    save_npy(mot_path, motion)
     log.info("encoded %s: %d frames -> %s", path.name, len(images), img_path)
     return Sequence(path.stem, np.load(img_path, mmap_mode="r"), motion)
 
@@ -173,106 +176,26 @@ def load_clouds(path: str | Path, cache_dir: str | Path) -> Clouds:
         }
         Path(cache_dir).mkdir(parents=True, exist_ok=True)
         for k in CLOUD_PARTS:
-            _save_npy(files[k], parts[k])
+            save_npy(files[k], parts[k])
         log.info("cached the points of %s: %d scans -> %s", path.name, len(motion), stem)
     a = {k: np.load(f, mmap_mode="r") for k, f in files.items()}
     offsets, motion = np.array(a["offsets"]), np.array(a["motion"])
     return Clouds(path.stem, a["xyz"], a["intensity"], a["ring"], offsets, motion)
 
 
-ENCODED_SUFFIX = ".images.npy"
-
-
-def encoded_files(path: str | Path) -> tuple[Path, Path, Path]:
-    """STEM.images.npy, STEM.motion.npy and STEM.json of an encoded sequence, from its stem or
-    its images file (`cnnslam dataset --encoded` writes them, the trainer reads them)."""
-    p = Path(path)
-    stem = p.name[: -len(ENCODED_SUFFIX)] if p.name.endswith(ENCODED_SUFFIX) else p.name
-    return tuple(p.with_name(stem + ext) for ext in (ENCODED_SUFFIX, ".motion.npy", ".json"))
-
-
-def save_encoded(stem: str | Path, images: np.ndarray, motion: np.ndarray, meta: dict) -> None:
-    """Write an encoded sequence; meta must hold "encoder" (its settings). The .json goes last:
-    its presence marks the sequence complete."""
-    img_path, mot_path, meta_path = encoded_files(stem)
-    _save_npy(img_path, images)
-    _save_npy(mot_path, motion)
-    with atomic_write(meta_path) as f:
-        json.dump(meta, f, indent=1)
-
-
-def encoded_settings(images_path: str | Path) -> dict:
-    """Encoder settings of a sequence written by `cnnslam dataset --encoded` (its STEM.json)."""
-    meta = encoded_files(images_path)[2]
-    try:
-        return dict(json.loads(meta.read_text())["encoder"])
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise InputError(f"{meta}: no encoder settings of {Path(images_path).name} ({e})") from None
-
-
-class RepeatedColumns:
-    """Matrices of R = k r read as if at r: each column repeated k times, so cone c of the coarse
-    frame fills the fine cones kc..kc+k-1 that cover the same bearings (both start at -180 deg).
-    A network with a first layer of stride k (NetConfig.column_stride) grown from a coarse one
-    reads these as the coarse network read the originals."""
-
-    def __init__(self, images: np.ndarray, k: int) -> None:
-        self.images, self.k = images, int(k)
-        f, c, rows, cols = images.shape
-        self.shape = (f, c, rows, cols * self.k)
-
-    def __len__(self) -> int:
-        return self.shape[0]
-
-    def __getitem__(self, index) -> np.ndarray:
-        return np.repeat(np.asarray(self.images[index]), self.k, axis=-1)
-
-
-def _coarser_by(found: dict, wanted: dict) -> int | None:
-    """k when the settings differ only in a resolution k >= 2 times the wanted one, else None."""
-    rest = {key: v for key, v in found.items() if key != "resolution_deg"}
-    if rest != {key: v for key, v in wanted.items() if key != "resolution_deg"}:
-        return None
-    ratio = float(found.get("resolution_deg", 0.0)) / float(wanted["resolution_deg"])
-    k = round(ratio)
-    return k if k >= 2 and abs(ratio - k) < 1e-6 else None
-
-
-def load_encoded(
-    images_path: str | Path, encoder: Encoder, upsample_coarse: bool = False
-) -> Sequence:
-    """A sequence of matrices written by `cnnslam dataset --encoded`, memory-mapped.
+def load_encoded(images_path: str | Path, encoder: Encoder) -> Sequence:
+    """A drive written by `cnnslam dataset --encoded` (cnnslam.lidar.encoded_set), memory-mapped.
 
     Its encoder settings must be the training encoder's: a network trained on one layout reads
-    nothing sensible from another. With upsample_coarse, a set encoded at k times the encoder's
-    resolution is read with its columns repeated (RepeatedColumns).
+    nothing sensible from another.
     """
-    p, mot, _ = encoded_files(images_path)
-    found = encoded_settings(p)
-    wanted = encoder.settings.to_dict()
-    k = _coarser_by(found, wanted) if upsample_coarse else None
-    if found != wanted and k is None:
+    p = Path(images_path)
+    images, motion, found = read_encoded(p)
+    if found != encoder.settings.to_dict():
         raise InputError(f"{p}: encoded with {found}, the training encoder is {encoder.settings}")
-    images = np.load(p, mmap_mode="r")
-    if k is not None:
-        images = RepeatedColumns(images, k)
-    motion = np.load(mot)
-    if images.shape[0] != motion.shape[0] or images.shape[1:] != (
-        3,
-        encoder.n_rings,
-        encoder.cols,
-    ):
-        raise InputError(
-            f"{p}: images {images.shape} and motions {motion.shape} do not match "
-            f"[F, 3, {encoder.n_rings}, {encoder.cols}] and [F, 4, 4]"
-        )
+    if images.shape[1:] != encoder.shape:
+        raise InputError(f"{p}: frames {images.shape[1:]}, the encoder's {encoder.shape}")
     return Sequence(p.name[: -len(ENCODED_SUFFIX)], images, motion)
-
-
-def _save_npy(path: Path, a: np.ndarray) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npy")
-    np.save(tmp, a)
-    os.replace(tmp, path)
 
 
 def synthetic_sequence(
@@ -342,23 +265,16 @@ def motion_targets(motion: np.ndarray) -> np.ndarray:
     return np.stack([np.r_[m[:3, 3], so3_log(m[:3, :3])] for m in motion])
 
 
-REFINE_IN_ORDER = (
-    "data.refine_sigma_m: the refining samples are consecutive frames in order "
-    "(augment_max_stride 1, augment_reverse_prob 0, drift_window 1)"
-)
-
-
 class PairDataset(Dataset):
     """Samples (frames n-N..n [N+1, 3, rings, cols], target) for the regression networks.
 
     Augmentations (training only) make the same place appear with different motions, so the
     network must read the motion from the two frames instead of recognising the place and
-    recalling its speed: a frame stride s (pairs n-s, n: s times the motion), time reversal
-    (the pair swapped, the inverse motion; N = 1 only), small yaw turns of the sensor, the
-    mirror image (the world reflected in the sensor's x-z plane), the whole world scaled about
-    the sensor by a factor in [1/w, w] (log-uniform; the translation scales with it, so the same
-    scene shows another speed) and the intensity channel scaled by a random gain in [1/g, g]
-    (log-uniform) or dropped, so that the geometry must carry the motion too.
+    recalling its speed: small yaw turns of the sensor, the mirror image (the world reflected in
+    the sensor's x-z plane), the whole world scaled about the sensor by a factor in [1/w, w]
+    (log-uniform; the translation scales with it, so the same scene shows another speed) and
+    the intensity channel scaled by a random gain in [1/g, g] (log-uniform) or dropped, so that
+    the geometry must carry the motion too.
     """
 
     def __init__(
@@ -369,8 +285,6 @@ class PairDataset(Dataset):
         scale: np.ndarray,
         augment_yaw_deg: float = 0.0,
         seed: int = 0,
-        max_stride: int = 1,
-        reverse_prob: float = 0.0,
         mirror_prob: float = 0.0,
         intensity_gain: float = 1.0,
         intensity_drop_prob: float = 0.0,
@@ -387,11 +301,8 @@ class PairDataset(Dataset):
         self.cols = OUTPUTS[kind]
         self.scale = np.asarray(scale, dtype=np.float32)
         self.targets = [motion_targets(s.motion) for s in sequences]
-        self.poses = [_compose(s.motion) for s in sequences]
         self.index = [(i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s))]
         self.augment_yaw_deg = augment_yaw_deg
-        self.max_stride = max(1, int(max_stride))
-        self.reverse_prob = reverse_prob if n_previous == 1 else 0.0
         self.mirror_prob = mirror_prob
         self.log_gain = np.log(intensity_gain)
         self.intensity_drop_prob = intensity_drop_prob
@@ -401,8 +312,6 @@ class PairDataset(Dataset):
         self.refine = refine
         if refine is not None and kind != "t":
             raise ConfigError(f"a refining network regresses the translation only, not {kind}")
-        if refine is not None and (self.max_stride > 1 or self.reverse_prob > 0):
-            raise ConfigError(REFINE_IN_ORDER)
         if first_pass is not None and (
             refine is None or [len(e) for e in first_pass] != [len(q) for q in sequences]
         ):
@@ -423,36 +332,15 @@ class PairDataset(Dataset):
                 d["warp"] += self.first_pass[i][f - self.n + 1 : f + 1]
         return self._sample(i, f, d)
 
-    def speeds(self) -> np.ndarray:
-        """The distance of each sample's motion (m, one stride; a run: its first sample)."""
-        return np.array([np.linalg.norm(self.targets[i][f][:3]) for i, f in self.index])
-
-    def speed_weights(self, exponent: float, bin_m: float = 0.2) -> np.ndarray:
-        """Sampling weights count(bin)^-exponent over bins of bin_m of the samples' speeds: 0
-        draws every sample alike, 1 every speed bin alike. A network trained by MSE reads an
-        ambiguous motion towards the speeds it saw most (the shipped CNN-t: test sweeps under
-        0.3 m 23-36 % long, above 1.3 m up to 6 % short; 14 % of the training sweeps are above
-        1.3 m). Exponent 0.5 made it read every test log long (finetune_t_n2_speed.yaml)."""
-        b = np.floor(self.speeds() / bin_m).astype(int)
-        counts = np.bincount(b)
-        w = counts[b].astype(np.float64) ** -exponent
-        return w / w.sum()
-
     def _draw(self, i: int, f: int) -> dict:
         """One draw of the augmentations for a sample ending at frame f of sequence i."""
         d = {
-            "stride": 1,
-            "reverse": False,
             "shift": 0,
             "mirror": False,
             "gain": None,
             "world": 1.0,
             "warp": None,  # a refining network's: drawn in __getitem__
         }
-        if self.max_stride > 1:
-            d["stride"] = int(self.rng.integers(1, min(self.max_stride, f // self.n) + 1))
-        if self.reverse_prob > 0 and self.rng.random() < self.reverse_prob:
-            d["reverse"] = True
         if self.augment_yaw_deg > 0:
             # Small turns only: the vehicle's own shadow and the road ahead fix the heading.
             max_cols = int(self.augment_yaw_deg / 360.0 * self.seqs[i].images.shape[-1])
@@ -460,32 +348,22 @@ class PairDataset(Dataset):
         if self.mirror_prob > 0 and self.rng.random() < self.mirror_prob:
             d["mirror"] = True
         if self.log_gain > 0 or self.intensity_drop_prob > 0:
-            # Another sensor's reflectance scale, or none: the shipped CNN-t read 11 % of the
-            # distance on a test log with the intensity channel zeroed, 71 % with it doubled.
+            # Another sensor's reflectance scale, or none: the geometry must carry the motion,
+            # since no simulator's reflectance is a real sensor's.
             drop = self.rng.random() < self.intensity_drop_prob
             d["gain"] = 0.0 if drop else np.exp(self.rng.uniform(-self.log_gain, self.log_gain))
         if self.log_world > 0:
-            # The CNN-t of 0eec2ad, shown its test logs scaled by 0.9 or 1.1, read about 40 % of
-            # the change in speed from its prior (the scene) instead of the scans' geometry.
+            # The same scene at another speed: a network that recalls a scene's speed errs here.
             d["world"] = float(np.exp(self.rng.uniform(-self.log_world, self.log_world)))
         return d
 
     def _sample(self, i: int, f: int, d: dict) -> tuple[torch.Tensor, torch.Tensor]:
-        stride = d["stride"]
-        first = f - self.n * stride
-        frames = np.array(self.seqs[i].images[first : f + 1 : stride], dtype=np.float32)
+        frames = np.array(self.seqs[i].images[f - self.n : f + 1], dtype=np.float32)
         if d["warp"] is not None:
             motion = self.seqs[i].motion[f - self.n + 1 : f + 1]
             frames, target = self.refine.warp(frames, motion, d["warp"])
-        elif stride == 1:
-            target = self.targets[i][f].copy()
         else:
-            T = self.poses[i]
-            target = motion_targets((inv_pose(T[f - stride]) @ T[f])[None])[0]
-        if d["reverse"]:
-            T = self.poses[i]
-            frames = frames[::-1].copy()
-            target = motion_targets((inv_pose(T[f]) @ T[f - stride])[None])[0]
+            target = self.targets[i][f].copy()
         if d["shift"]:
             # The whole sample seen by a sensor turned by s cones: a column shift of every frame
             # (encoding.py), and the motion's vectors turn with it (T' = Rz T Rz^T).
@@ -546,42 +424,6 @@ def first_pass_errors(model, seq: Sequence) -> np.ndarray:
         if pred is not None:
             out[f] = pred[0] - seq.motion[f][:3, 3]
     return out
-
-
-class WindowDataset(PairDataset):
-    """Runs of `window` consecutive samples of one drive, [K, N+1, 3, rings, cols] and [K, d],
-    with one draw of the augmentations for the whole run (the same stride, turn, mirror and
-    gain), so that a loss on the run's summed error sees the drift of persistent errors.
-
-    The KITTI metric scores drift over 100-800 m: an error repeated over 20 scans (a car
-    alongside, a scene read short) costs 20 times its size there, an independent one about
-    sqrt(20) times. Per-frame MSE weighs both alike."""
-
-    def __init__(self, sequences: list[Sequence], n_previous: int, *args, window: int, **kw):
-        super().__init__(sequences, n_previous, *args, **kw)
-        if self.refine is not None:
-            raise ConfigError(REFINE_IN_ORDER)
-        if window < 2:
-            raise ConfigError(f"drift window must be at least 2 samples, got {window}")
-        self.window = window
-        self.index = [
-            (i, f) for i, s in enumerate(sequences) for f in range(n_previous, len(s) - window + 1)
-        ]
-
-    def __getitem__(self, k: int) -> tuple[torch.Tensor, torch.Tensor]:
-        i, f = self.index[k]
-        d = self._draw(i, f)  # drawn at the run's first sample: its stride fits every later one
-        xs, ys = zip(*(self._sample(i, f + j, d) for j in range(self.window)), strict=True)
-        return torch.stack(xs), torch.stack(ys)
-
-
-def _compose(motion: np.ndarray) -> np.ndarray:
-    """Poses (F, 4, 4) in the first frame from per-frame motions (motion[0] is the identity)."""
-    T = np.empty_like(motion)
-    T[0] = motion[0]
-    for f in range(1, len(motion)):
-        T[f] = T[f - 1] @ motion[f]
-    return T
 
 
 class YawClassDataset(Dataset):
@@ -723,18 +565,14 @@ class TiltClassDataset(Dataset):
 __all__ = [
     "Clouds",
     "PairDataset",
-    "WindowDataset",
     "Sequence",
     "TiltClassDataset",
     "YawClassDataset",
     "encode_log",
-    "encoded_files",
-    "encoded_settings",
     "load_clouds",
     "load_encoded",
-    "RepeatedColumns",
-    "save_encoded",
     "log_ring_count",
+    "save_encoded",
     "motion_targets",
     "synthetic_sequence",
 ]

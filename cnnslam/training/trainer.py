@@ -3,8 +3,7 @@
 
 Per epoch: a CSV row of losses and validation errors, checkpoints last.pt and best.pt (weights,
 network config, encoder settings, metadata), with optim.ema_decay also ema.pt (the moving average
-of the weights), and with output.keep_epochs a copy per epoch (ema-eN.pt); `resume: true`
-continues from last.pt (and ema.pt). Only rank 0 writes files.
+of the weights); `resume: true` continues from last.pt (and ema.pt). Only rank 0 writes files.
 The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
 """
 
@@ -27,11 +26,12 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field
 from torch.nn.parallel import DistributedDataParallel
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
-from torch.utils.data import DataLoader, DistributedSampler, Subset, WeightedRandomSampler
+from torch.utils.data import DataLoader, DistributedSampler, Subset
 
 from cnnslam.config import read_yaml_mapping, validate
 from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
+from cnnslam.lidar.encoded_set import ENCODED_SUFFIX, encoded_settings
 from cnnslam.lidar.encoding import Encoder
 from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
@@ -40,16 +40,13 @@ from cnnslam.nn.parts import gaussian_nll
 from cnnslam.nn.regression import OUTPUTS
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
-    ENCODED_SUFFIX,
     Clouds,
     PairDataset,
     Refine,
     Sequence,
     TiltClassDataset,
-    WindowDataset,
     YawClassDataset,
     encode_log,
-    encoded_settings,
     first_pass_errors,
     load_clouds,
     load_encoded,
@@ -70,11 +67,7 @@ class NetworkSection(_Section):
     channels: list[int] = [16, 32, 64]
     extra_convs: int = 0  # regression: residual convolutions after the CNN part's last pooling
     mid_convs: int = 0  # regression: residual convolutions before its last convolution
-    linear_depth_m: float = 0.0  # regression: > 0 also reads the depth itself, capped (m)
-    linear_depth_xy: bool = False  # that depth as x and y along each cell's bearing
-    column_stride: int = 1  # regression: > 1 a first layer of that stride on finer columns
-    filled_mask: bool = False  # regression: the first layer also reads where cells hold points
-    hidden: int = 128
+    hidden: int = 128  # units of the fully connected layer
     fc_rank: int = 0  # > 0: the first FC layer as a rank-fc_rank product (a smaller model)
     dropout: float = 0.2
     batch_norm: bool = False  # BatchNorm in the CNN part (regression networks)
@@ -106,15 +99,10 @@ class DataSection(_Section):
     cache_dir: str = "data/cache"  # encoded matrices (.npy) per log and encoder settings
     synthetic: SyntheticSection | None = None  # set: random in-memory worlds instead of logs
     augment_yaw_deg: float = 0.0  # random column shift of every sample, up to this many degrees
-    augment_max_stride: int = 1  # pairs (n - s, n) with s drawn in 1..this: s times the motion
-    augment_reverse_prob: float = 0.0  # share of pairs swapped in time (inverse motion; N = 1)
     augment_mirror_prob: float = 0.0  # share of samples reflected left-right (y -> -y)
     augment_intensity_gain: float = 1.0  # intensity of a sample times [1/g, g] (log-uniform)
     augment_intensity_drop_prob: float = 0.0  # share of samples with the intensity zeroed
     augment_world_scale: float = 1.0  # the world (and the translation) times [1/w, w]
-    # Encoded sets at k times encoding.resolution_deg are read with each column repeated k
-    # times (a network of column_stride k grown from a coarse one reads them as that one did).
-    upsample_coarse: bool = False
     # Set (regression, kind t): train the refining CNN-t. The older frames of each sample are
     # warped into the current one by the true motion with an error (datasets.Refine): per axis
     # N(0, refine_sigma_m) metres a step plus refine_rel times the step, one draw a sample.
@@ -126,15 +114,8 @@ class DataSection(_Section):
     # How a warped cell finds its ring (Encoder.warp): "ring" keeps it, "elevation" takes the
     # ring nearest its new elevation. Recorded in the checkpoint for the pipeline.
     refine_warp: Literal["ring", "elevation"] = "ring"
-    # > 1 (regression): samples come in runs of this many consecutive frames of one drive, with
-    # one draw of the augmentations (WindowDataset); optim.batch_size stays the sample count.
-    drift_window: int = Field(1, ge=1)
-    # > 0 (regression, one process): samples drawn with weights count(speed bin)^-this, bins of
-    # 0.2 m a sweep (PairDataset.speed_weights); 1 makes every speed alike. An epoch still draws
-    # as many samples as the set holds, with replacement.
-    speed_balance: float = Field(0.0, ge=0.0, le=1.0)
-    # Yaw classifier only (YawClassDataset): targets drawn uniformly over the classes by turning
-    # the current frame, and the candidates scored per training sample (None: all classes).
+    # Classifiers only (YawClassDataset, TiltClassDataset): targets drawn uniformly over the
+    # classes by turning the scans, and the candidates scored per sample (None: all classes).
     classifier_uniform_classes: bool = False
     classifier_candidates: int | None = None
 
@@ -151,41 +132,22 @@ class OptimSection(_Section):
     max_val_samples: int | None = None  # evenly spaced validation subset (None: all)
     lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: to lr_min over all steps
     lr_min: float = 1e-5
-    bf16: bool = False  # CPU/GPU autocast to bfloat16 in the forward pass (about 2x on AVX512-BF16)
     bn_batches: int = 50  # BatchNorm statistics re-estimated on this many batches an epoch
     max_minutes: float | None = None  # wall budget: the epoch running when it is spent is the last
     # > 0: an exponential moving average of the weights, updated every step with this decay,
-    # BatchNorm re-estimated under it, validated (CSV columns ema_*) and written as ema.pt. At
-    # a low learning rate the scale a network reads still moves by a few % from epoch to epoch.
+    # BatchNorm re-estimated under it, validated (CSV columns ema_*) and written as ema.pt.
     ema_decay: float = Field(0.0, ge=0.0, lt=1.0)
-    # The drift term (data.drift_window > 1): this weight times the squared error of a run's
-    # summed estimate over its length; for errors independent from frame to frame it adds this
-    # share of the frame loss, for an error repeated over the run the run's length times that.
-    drift_loss_weight: float = Field(0.0, ge=0.0)
     # > 0 (translation): each sample's loss weighted by (1 + c) / (|t| + c), |t| its true step
     # in metres and c this value. The KITTI metric counts the error per metre driven, so a slow
     # step's error weighs more there than under a plain mean over the frames; a 1 m step keeps
     # weight 1, c keeps a stop's weight finite.
     distance_weight_m: float = Field(0.0, ge=0.0)
-    # The learning rate of a regression network's depth kernel (network.linear_depth_m) as a
-    # multiple of lr: Adam moves a kernel added at zero by about its rate a step, slowly next
-    # to trained weights whose gradients point one way.
-    depth_kernel_lr_scale: float = Field(1.0, gt=0.0)
-    # The same for the filled mask's kernel (network.filled_mask).
-    mask_kernel_lr_scale: float = Field(1.0, gt=0.0)
-    # The same for the first layer's kernel: a network grown to finer columns
-    # (network.column_stride) starts with each kernel column split evenly over the fine ones.
-    first_kernel_lr_scale: float = Field(1.0, gt=0.0)
-    # Regression: the CNN part (weights and BatchNorm statistics) kept as init_from gave it and
-    # only the fully connected head trained; a step then skips the convolutions' backward pass.
-    freeze_cnn: bool = False
 
 
 class OutputSection(_Section):
     dir: str = "runs/train"
     resume: bool = False
     progress: bool = False  # tqdm bar on rank 0
-    keep_epochs: bool = False  # also ema-eN.pt (last-eN.pt without an average) after epoch N
 
 
 class TrainConfig(_Section):
@@ -260,7 +222,7 @@ def _sequences(
 
     def load(p: Path) -> Sequence:
         if _is_encoded(p):
-            return load_encoded(p, enc, upsample_coarse=d.upsample_coarse)
+            return load_encoded(p, enc)
         return encode_log(p, enc, d.cache_dir)
 
     return [load(p) for p in paths[0]], [load(p) for p in paths[1]]
@@ -331,10 +293,6 @@ def _net_config(cfg: TrainConfig, enc: Encoder) -> dict:
         "n_previous": n.n_previous,
         "extra_convs": n.extra_convs,
         "mid_convs": n.mid_convs,
-        "linear_depth_m": n.linear_depth_m,
-        "linear_depth_xy": n.linear_depth_xy,
-        "column_stride": n.column_stride,
-        "filled_mask": n.filled_mask,
         "hidden": n.hidden,
         "fc_rank": n.fc_rank,
         "dropout": n.dropout,
@@ -366,11 +324,6 @@ def train(config: dict | str | Path | TrainConfig, callback=None) -> dict:
 
 
 def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
-    if cfg.optim.freeze_cnn:  # checked before any data is read
-        if cfg.network.kind == "classifier":
-            raise ConfigError("optim.freeze_cnn: for the regression networks, not classifiers")
-        if not cfg.init_from and not cfg.init_cnn_from:
-            raise ConfigError("optim.freeze_cnn needs init_from or init_cnn_from (a CNN part)")
     torch.set_num_threads(cfg.threads)
     reuse_large_blocks()  # half a CPU step's time went to page faults without it
     _seed(cfg.seed)
@@ -382,9 +335,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     train_ds, val_ds = _datasets(cfg, net, enc, train_seqs, val_seqs)
     if len(train_ds) == 0:
         raise ConfigError("training data holds no samples (sequences shorter than N + 1)")
-    if cfg.optim.freeze_cnn:
-        net.cnn.requires_grad_(False)
-    opt = torch.optim.Adam(_param_groups(net, cfg.optim), weight_decay=cfg.optim.weight_decay)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.optim.lr, weight_decay=cfg.optim.weight_decay)
     out = Path(cfg.output.dir)
     fresh = not (cfg.output.resume and (out / "last.pt").is_file())
     if cfg.init_from and cfg.init_cnn_from:
@@ -403,35 +354,29 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     gen = torch.Generator().manual_seed(cfg.seed)
     sampler = None
     if info.enabled:
-        if cfg.data.speed_balance > 0:
-            raise ConfigError("data.speed_balance: one training process only (no torchrun)")
         sampler = DistributedSampler(train_ds, info.world_size, info.rank, True, cfg.seed)
-    elif cfg.data.speed_balance > 0:
-        w = torch.from_numpy(train_ds.speed_weights(cfg.data.speed_balance))
-        sampler = WeightedRandomSampler(w, len(train_ds), replacement=True, generator=gen)
-    runs_per_batch = cfg.optim.batch_size // cfg.data.drift_window
-    drop_last = len(train_ds) > runs_per_batch
+    batch = cfg.optim.batch_size
+    drop_last = len(train_ds) > batch
     loader = DataLoader(
         train_ds,
-        runs_per_batch,
+        batch,
         shuffle=sampler is None,
         sampler=sampler,
         generator=gen,
         drop_last=drop_last,
     )
     for epoch in range(start, cfg.optim.epochs):
-        if isinstance(sampler, DistributedSampler):
+        if sampler is not None:
             sampler.set_epoch(epoch)
         gen.manual_seed(cfg.seed + epoch)
         t0 = time.perf_counter()
         use_nll = cfg.optim.loss == "nll" and epoch >= cfg.optim.mse_warmup_epochs
         tr = _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch)
-        o = cfg.optim
-        bn_batches = 0 if o.freeze_cnn else o.bn_batches  # frozen statistics stay
-        recalibrate_batch_norm(net, train_ds, bn_batches, runs_per_batch, epoch)
+        bn_batches = cfg.optim.bn_batches
+        recalibrate_batch_norm(net, train_ds, bn_batches, batch, epoch)
         va = _validate(cfg, net, val_ds, classifier, info)
         if ema is not None:
-            recalibrate_batch_norm(ema.module, train_ds, bn_batches, runs_per_batch, epoch)
+            recalibrate_batch_norm(ema.module, train_ds, bn_batches, batch, epoch)
             ema_va = _validate(cfg, ema.module, val_ds, classifier, info)
             va.update({f"ema_{k}": v for k, v in ema_va.items()})
         row = {"epoch": epoch + 1, "seconds": round(time.perf_counter() - t0, 2), **tr, **va}
@@ -506,13 +451,6 @@ def _init_all(net, path: str) -> None:
 
 
 def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
-    if isinstance(net, Comparator) and (cfg.data.speed_balance > 0 or cfg.data.drift_window > 1):
-        raise ConfigError(
-            "data.speed_balance and data.drift_window are for the regression networks, "
-            "not classifiers"
-        )
-    if cfg.optim.drift_loss_weight > 0 and cfg.data.drift_window < 2:
-        raise ConfigError("optim.drift_loss_weight needs data.drift_window >= 2 (runs of frames)")
     if cfg.optim.distance_weight_m > 0 and (
         isinstance(net, Comparator) or net.config.kind not in ("t", "Rt")
     ):
@@ -529,30 +467,21 @@ def _datasets(cfg: TrainConfig, net, enc: Encoder, train_seqs, val_seqs):
         return tr, YawClassDataset(val_seqs, a)
     scale = net.output_scale().numpy()
     n, kind, d = net.config.n_previous, net.config.kind, cfg.data
-    if cfg.optim.batch_size % d.drift_window:
-        raise ConfigError(
-            f"optim.batch_size {cfg.optim.batch_size} is not a multiple of data.drift_window "
-            f"{d.drift_window}"
-        )
-    kw = {"window": d.drift_window} if d.drift_window > 1 else {}
     refine = _refine(d, enc)
     first = _first_pass(d.refine_first_pass, refine, enc, (train_seqs, val_seqs))
-    tr = (WindowDataset if kw else PairDataset)(
+    tr = PairDataset(
         train_seqs,
         n,
         kind,
         scale,
         d.augment_yaw_deg,
         seed=cfg.seed,
-        max_stride=d.augment_max_stride,
-        reverse_prob=d.augment_reverse_prob,
         mirror_prob=d.augment_mirror_prob,
         intensity_gain=d.augment_intensity_gain,
         intensity_drop_prob=d.augment_intensity_drop_prob,
         world_scale=d.augment_world_scale,
         refine=refine,
         first_pass=first[0],
-        **kw,
     )
     va = PairDataset(
         val_seqs,
@@ -603,9 +532,9 @@ def _refine(d: DataSection, enc: Encoder) -> Refine | None:
 @torch.no_grad()
 def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: int = 0) -> None:
     """Replace BatchNorm's running statistics by their plain average over `batches` training
-    batches under the final weights. The running (momentum) averages lag the weights: on the
-    shipped recipe they put the eval-mode error at 0.52 m a frame against 0.14 m in train mode;
-    re-estimated, eval mode gives 0.15 m. Every rank draws the same batches."""
+    batches under the final weights: the running (momentum) averages lag the weights, so that
+    eval mode would read another network than the one trained. Every rank draws the same
+    batches."""
     bns = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
     if not bns or batches <= 0 or len(dataset) == 0:
         return
@@ -621,38 +550,13 @@ def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: in
     for k, batch in enumerate(loader):
         if k >= batches:
             break
-        if len(batch) == 2:  # regression: (frames, target), runs of frames flattened
-            net(_unrun(batch[0]).to(device))
+        if len(batch) == 2:  # regression: (frames, target)
+            net(batch[0].to(device))
         else:  # classifier: (previous, candidates, class)
             net(batch[0].to(device), batch[1].to(device))
     for m, mom in zip(bns, saved, strict=True):
         m.momentum = mom
     net.train(was_training)
-
-
-def _unrun(x: torch.Tensor) -> torch.Tensor:
-    """WindowDataset's batches [B, K, N+1, 3, rings, cols] as B*K samples; others as they are."""
-    return x.flatten(0, 1) if x.dim() == 6 else x
-
-
-def _param_groups(net: torch.nn.Module, o: OptimSection) -> list[dict]:
-    """The trained weights for Adam: a regression network's depth and mask kernels (zero
-    kernels added to a trained network, CnnPart.depth_kernel and mask_kernel) and its first
-    kernel at depth_kernel_lr_scale, mask_kernel_lr_scale and first_kernel_lr_scale times the
-    rate."""
-    scaled = {
-        "cnn.depth_kernel": o.depth_kernel_lr_scale,
-        "cnn.mask_kernel": o.mask_kernel_lr_scale,
-    }
-    if o.first_kernel_lr_scale != 1.0:  # only then: an older run's optimizer state still fits
-        scaled["cnn.first.weight"] = o.first_kernel_lr_scale
-    named = [(n, p) for n, p in net.named_parameters() if p.requires_grad]
-    groups = [{"params": [p for n, p in named if n not in scaled], "lr": o.lr}]
-    for name, s in scaled.items():
-        own = [p for n, p in named if n == name]
-        if own:
-            groups.append({"params": own, "lr": o.lr * s, "lr_scale": s})
-    return groups
 
 
 def distance_weights(t_m: torch.Tensor, c_m: float) -> torch.Tensor:
@@ -666,16 +570,13 @@ def _loss(
     use_nll: bool,
     classifier: bool,
     device: str,
-    drift_weight: float = 0.0,
     distance_weight_m: float = 0.0,
 ) -> torch.Tensor:
     if classifier:
         prev, cands, cls = (b.to(device) for b in batch)
         return torch.nn.functional.cross_entropy(model(prev, cands), cls)
     x, y = (b.to(device) for b in batch)
-    runs = y.shape[:2] if y.dim() == 3 else None  # (B, K) of a WindowDataset batch
-    y = y.flatten(0, 1) if runs else y
-    mean, log_var = (o.float() for o in model(_unrun(x)))
+    mean, log_var = model(x)
     w = None
     if distance_weight_m > 0:
         net = getattr(model, "module", model)  # DistributedDataParallel wraps the network
@@ -689,9 +590,6 @@ def _loss(
         sq = (y - mean) ** 2
         loss = (sq if w is None else sq * w).mean()
         loss = loss + 0.1 * ((log_var - torch.log(resid + 1e-6)) ** 2).mean()
-    if runs and drift_weight > 0:
-        summed = (mean - y).reshape(*runs, -1).sum(1)  # a run's accumulated error (B, d)
-        loss = loss + drift_weight * (summed**2).mean() / runs[1]
     return loss
 
 
@@ -708,8 +606,6 @@ def _ema(cfg: TrainConfig, net, out: Path, resumed: bool) -> AveragedModel | Non
 
 def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epoch) -> dict:
     model.train()
-    if cfg.optim.freeze_cnn:
-        net.cnn.eval()  # BatchNorm on its running statistics, which stay as loaded
     total, count = 0.0, 0
     batches = loader
     if cfg.output.progress and info.is_main:
@@ -725,18 +621,8 @@ def _run_epoch(cfg, model, net, ema, loader, opt, use_nll, classifier, info, epo
             frac = (epoch * per_epoch + step) / max(o.epochs * per_epoch, 1)
             lr = o.lr_min + 0.5 * (o.lr - o.lr_min) * (1 + math.cos(math.pi * frac))
             for g in opt.param_groups:
-                g["lr"] = lr * g.get("lr_scale", 1.0)
-        dev = "cuda" if info.device.startswith("cuda") else "cpu"
-        with torch.autocast(dev, dtype=torch.bfloat16, enabled=o.bf16):
-            loss = _loss(
-                model,
-                batch,
-                use_nll,
-                classifier,
-                info.device,
-                o.drift_loss_weight,
-                o.distance_weight_m,
-            )
+                g["lr"] = lr
+        loss = _loss(model, batch, use_nll, classifier, info.device, o.distance_weight_m)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.optim.grad_clip)
@@ -826,10 +712,6 @@ def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: boo
     if ema is not None:
         meta = {**meta, "ema_decay": cfg.optim.ema_decay}
         save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
-    if cfg.output.keep_epochs:
-        # Each epoch's network kept, to compare on test logs after the run.
-        name, kept = ("ema", ema.module) if ema is not None else ("last", net)
-        save_checkpoint(out / f"{name}-e{row['epoch']}.pt", kept, enc.settings.to_dict(), meta)
     keys = list(dict.fromkeys(k for h in history for k in h))
     with atomic_write(out / "losses.csv") as f:
         w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
@@ -845,7 +727,7 @@ def main(argv: list[str] | None = None) -> int:
     import json
 
     ap = argparse.ArgumentParser(description="Train a network of the paper from a YAML recipe.")
-    ap.add_argument("config", help="training YAML, e.g. configs/train/default.yaml")
+    ap.add_argument("config", help="training YAML, e.g. recipes/cnn_t/01_base.yaml")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     summary = train(args.config)
