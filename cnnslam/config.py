@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cnnslam.errors import ConfigError
 
@@ -16,98 +16,153 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+def _opt(default, meaning: str):
+    """A field whose meaning (with its unit) dump-config prints beside it."""
+    return Field(default, description=meaning)
+
+
 class InputConfig(_Section):
-    lidar_topic: str | None = None  # None: the one PointCloud2 topic of the log
-    imu_topic: str | None = None  # None: the one sensor_msgs/Imu topic, if any
-    gt_topic: str | None = None  # None: the one PoseStamped/Odometry topic, if any
-    max_scans: int | None = None  # stop after this many scans (None: all)
-    skip_scans: int = 0  # scans dropped at the start of the log
-    min_points_per_scan: int = 1000  # emptier scans are skipped with a warning
-    sensor: str | None = None  # beam table (hdl64e, vlp16, ...) for logs whose clouds lack `ring`
-
-
-class EncodingConfig(_Section):
-    """Paper Sec. III-A."""
-
-    horizontal_resolution_deg: float = 1.0  # R: width of a polar cone (0.2 for the classifier)
-    height_norm_m: float = 3.0  # H: the height channel is divided by it
-    min_depth_m: float = 1.0  # horizontal depth floor before log scaling
-    horizontal_fov_deg: float = 360.0
+    lidar_topic: str | None = _opt(None, "PointCloud2 topic; null: the only one in the log")
+    imu_topic: str | None = _opt(None, "sensor_msgs/Imu topic; null: the only one, if any")
+    gt_topic: str | None = _opt(None, "ground-truth PoseStamped/Odometry topic; null: the only one")
+    max_scans: int | None = _opt(None, "stop after this many scans; null: all")
+    skip_scans: int = _opt(0, "scans dropped at the start of the log")
+    min_points_per_scan: int = _opt(1000, "emptier scans are skipped with a warning")
+    sensor: str | None = _opt(
+        None,
+        "beam table (hdl64e, vlp16, vlp32c, os1-64, os1-128) for clouds without a ring field; "
+        "null: recovered from the point order or the elevation angles",
+    )
 
 
 class ModelConfig(_Section):
-    checkpoint: str | None = None  # None: the translation model shipped in cnnslam/weights
-    rotation_checkpoint: str | None = None  # None: shipped rotation model (used without IMU)
-    # Without IMU: rotation classifiers (paper Sec. III-C), one checkpoint per axis; the axes
-    # they leave out from the rotation model. [] : the rotation model alone (0.3-1 s a scan more)
-    rotation_classifiers: list[str] = []
-    device: str = "cpu"
-    # torch intra-op threads on the CPU; 1 is fastest end to end: the reader and the map keeper
-    # threads use the other core (tools/bench_pipeline.py: 18.0 scans/s with 1, 16.5 with 2)
-    threads: int = 1
-    # Each estimate the mean of the networks on the scans and on their mirror image (y -> -y):
-    # twice the CNN time for less scene-dependent error (weights README)
-    mirror_average: bool = False
-    # A second pass of the translation: the older frames warped into the current one by the
-    # first estimate and its rotation, a refining CNN-t reads the motion left (weights README,
-    # session 31). refine_checkpoint None: the shipped cnn_t_refine.pt.
-    refine: bool = True
-    refine_checkpoint: str | None = None
+    checkpoint: str | None = _opt(None, "CNN-t checkpoint; null: the shipped cnn_t.pt")
+    rotation_checkpoint: str | None = _opt(
+        None, "CNN-R checkpoint for logs without IMU; null: the shipped cnn_r.pt"
+    )
+    rotation_classifiers: list[str] = _opt(
+        [],
+        "without IMU: roll/pitch/yaw classifier checkpoints (paper Sec. III-C), one per axis; "
+        "[]: CNN-R alone",
+    )
+    threads: int = _opt(
+        1, "torch intra-op threads; 1 leaves the other core to the reader and map threads"
+    )
+    mirror_average: bool = _opt(
+        False, "each estimate the mean over the scans and their mirror image (2x CNN time)"
+    )
+    refine: bool = _opt(True, "second CNN-t pass on the older frames warped by the first estimate")
+    refine_checkpoint: str | None = _opt(None, "refining CNN-t; null: the shipped cnn_t_refine.pt")
+
+
+class OdometryConfig(_Section):
+    registration: bool = _opt(
+        True,
+        "refine each CNN + IMU step by scan-to-map registration (small_gicp); false: the "
+        "paper's pure CNN + IMU odometry",
+    )
+    translation_sigma_floor_m: float = _opt(
+        0.01, "m, lower bound of the CNN-t's per-axis sigma (its learned variance)"
+    )
+    rotation_sigma_floor_rad: float = _opt(
+        1e-5, "rad, lower bound of the IMU rotation's sigma per step"
+    )
+    fallback_sigma_m: float = _opt(
+        0.5,
+        "m, per-axis sigma of the constant-velocity translation used where no CNN-t fits the "
+        "sensor",
+    )
+
+
+class RegistrationConfig(_Section):
+    downsample_m: float = _opt(0.5, "m, voxel of the scan's downsampling before registration")
+    map_voxel_m: float = _opt(1.0, "m, voxel of the local Gaussian map (VGICP)")
+    map_horizon_scans: int = _opt(
+        100, "scans after which a voxel no scan touched leaves the local map"
+    )
+    min_range_m: float = _opt(2.0, "m, nearer returns (the vehicle itself) are not registered")
+    max_range_m: float = _opt(100.0, "m, farther returns are not registered")
+    max_correspondence_m: float = _opt(1.0, "m, farthest point-to-voxel match")
+    max_iterations: int = _opt(20, "Gauss-Newton iterations at most")
+    num_neighbors: int = _opt(10, "neighbours for each point's covariance")
+    min_inlier_fraction: float = _opt(
+        0.3, "results where fewer of the scan's points matched the map are rejected"
+    )
+    max_jump_m: float = _opt(2.0, "m, results farther from the prediction are rejected")
+    max_jump_deg: float = _opt(5.0, "deg, results turned farther from the prediction are rejected")
+    information_scale: float = _opt(
+        1.0, "the registration Hessian times this is the factor's information"
+    )
+    threads: int = _opt(2, "OpenMP threads of small_gicp")
 
 
 class ImuConfig(_Section):
-    time_offset_s: float = 0.0  # t_imu = t_lidar + offset
-    # Rotation of the IMU frame in the LiDAR frame, roll/pitch/yaw in degrees, and its translation.
-    extrinsic_rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    extrinsic_xyz_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    gyro_noise_rad_s_sqrt_hz: float = 1.7e-4  # white noise density used for the rotation covariance
-    gyro_bias_rw_rad_s2_sqrt_hz: float = 2.0e-5
-    accel_noise_m_s2_sqrt_hz: float = 2.0e-3
-    accel_bias_rw_m_s3_sqrt_hz: float = 3.0e-4
-    static_init_s: float = 1.0  # leading window used to estimate the gyro bias when still
-    gravity_m_s2: float = 9.80665
-    max_gap_s: float = 0.05  # longer holes in the IMU stream count as gaps
-    use_gravity: bool = True  # roll/pitch factors from the accelerometer when not accelerating
-    gravity_accel_tolerance_m_s2: float = 0.3  # |a| - g beyond this: no gravity factor
-    gravity_sigma_rad: float = (
-        0.05  # unmodelled forward acceleration of 0.5 m/s^2 tilts it 0.05 rad
+    time_offset_s: float = _opt(0.0, "s, t_imu = t_lidar + offset")
+    extrinsic_rpy_deg: tuple[float, float, float] = _opt(
+        (0.0, 0.0, 0.0), "deg, roll/pitch/yaw of the IMU frame in the LiDAR frame"
+    )
+    extrinsic_xyz_m: tuple[float, float, float] = _opt(
+        (0.0, 0.0, 0.0), "m, position of the IMU in the LiDAR frame"
+    )
+    gyro_noise_rad_s_sqrt_hz: float = _opt(1.7e-4, "rad/s/sqrt(Hz), gyro white noise density")
+    gyro_bias_rw_rad_s2_sqrt_hz: float = _opt(
+        2.0e-5, "rad/s^2/sqrt(Hz), gyro bias random walk (graph.imu_mode: preintegration)"
+    )
+    accel_noise_m_s2_sqrt_hz: float = _opt(2.0e-3, "m/s^2/sqrt(Hz), accelerometer white noise")
+    accel_bias_rw_m_s3_sqrt_hz: float = _opt(
+        3.0e-4, "m/s^3/sqrt(Hz), accelerometer bias random walk (preintegration)"
+    )
+    static_init_s: float = _opt(1.0, "s, leading window for the gyro bias when still")
+    gravity_m_s2: float = _opt(9.80665, "m/s^2")
+    max_gap_s: float = _opt(0.05, "s, longer holes in the IMU stream count as gaps")
+    use_gravity: bool = _opt(
+        True, "roll/pitch factors from the accelerometer when not accelerating"
+    )
+    gravity_accel_tolerance_m_s2: float = _opt(0.3, "m/s^2, |a| - g beyond this: no gravity factor")
+    gravity_sigma_rad: float = _opt(
+        0.05, "rad, gravity factor sigma (0.5 m/s^2 of unmodelled acceleration tilts it 0.05)"
     )
 
 
 class GraphConfig(_Section):
-    mode: Literal["batch", "incremental"] = "batch"  # LM over all scans, or iSAM2 as scans arrive
-    imu_mode: Literal["rotation", "preintegration"] = (
-        "rotation"  # paper's rotation factors or full IMU
+    mode: Literal["batch", "incremental"] = _opt(
+        "batch", "batch: Levenberg-Marquardt over all scans; incremental: iSAM2 as scans arrive"
     )
-    robust_kernel: Literal["none", "huber", "cauchy"] = "huber"
-    robust_threshold: float = 1.345  # in units of sigma
-    translation_sigma_floor_m: float = 0.01  # lower bound of the CNN's per-axis sigma
-    rotation_sigma_floor_rad: float = 1e-4
-    prior_sigma_rad: float = 1e-4  # prior on the first pose
-    prior_sigma_m: float = 1e-4
-    free_rotation_sigma_rad: float = 10.0  # rotation block of translation factors: uninformative
-    max_iterations: int = 100
+    imu_mode: Literal["rotation", "preintegration"] = _opt(
+        "rotation",
+        "rotation: the paper's IMU rotation factors; preintegration: full IMU factors with "
+        "velocity and bias states",
+    )
+    robust_kernel: Literal["none", "huber", "cauchy"] = _opt("huber", "kernel of every factor")
+    robust_threshold: float = _opt(1.345, "sigmas, where the robust kernel starts")
+    prior_sigma_rad: float = _opt(1e-4, "rad, prior on the first pose's rotation")
+    prior_sigma_m: float = _opt(1e-4, "m, prior on the first pose's position")
+    free_rotation_sigma_rad: float = _opt(
+        10.0, "rad, rotation block of the CNN-t factors: uninformative"
+    )
+    max_iterations: int = _opt(100, "Levenberg-Marquardt iterations at most")
 
 
 class MappingConfig(_Section):
-    voxel_size_m: float = 0.2  # one point kept per voxel
-    max_points: int = 20_000_000  # hard bound on the map's memory
-    max_range_m: float = 80.0
-    min_range_m: float = 2.0  # drops returns from the vehicle itself
-    deskew: bool = True  # motion-compensate with per-point time when the log has it
-    scan_stride: int = 1  # every k-th scan goes into the map
-    color: Literal["intensity", "height"] = "intensity"
+    voxel_size_m: float = _opt(0.2, "m, one point kept per voxel of the map")
+    max_points: int = _opt(20_000_000, "hard bound on the map's points (memory)")
+    max_range_m: float = _opt(80.0, "m, farther returns stay out of the map")
+    min_range_m: float = _opt(2.0, "m, nearer returns (the vehicle itself) stay out")
+    deskew: bool = _opt(True, "motion-compensate each sweep with its per-point time, if any")
+    scan_stride: int = _opt(1, "every k-th scan goes into the map")
+    color: Literal["intensity", "height"] = _opt("intensity", "colour of the PLY points")
 
 
 class OutputConfig(_Section):
-    write_map: bool = True
-    write_picture: bool = True
+    write_map: bool = _opt(True, "write map.ply")
+    write_picture: bool = _opt(True, "write map_topview.png")
 
 
 class Config(_Section):
     input: InputConfig = InputConfig()
-    encoding: EncodingConfig = EncodingConfig()
     model: ModelConfig = ModelConfig()
+    odometry: OdometryConfig = OdometryConfig()
+    registration: RegistrationConfig = RegistrationConfig()
     imu: ImuConfig = ImuConfig()
     graph: GraphConfig = GraphConfig()
     mapping: MappingConfig = MappingConfig()
@@ -122,7 +177,10 @@ def read_yaml_mapping(path: str | Path, what: str = "config file") -> dict:
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML ({e})") from None
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(e, "problem", None) or type(e).__name__
+        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of sections, found {type(data).__name__}")
     return data
@@ -147,5 +205,14 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
 
 
 def dump_config(config: Config) -> str:
-    """The config as YAML, every field present."""
-    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False)
+    """The config as YAML, every field present, each with its meaning and unit as a comment."""
+    lines = []
+    for name, section in config:
+        lines.append(f"{name}:")
+        for key, info in type(section).model_fields.items():
+            value = yaml.safe_dump(
+                {key: section.model_dump(mode="json")[key]}, default_flow_style=True, width=10**6
+            ).strip()[1:-1]
+            comment = f"  # {info.description}" if info.description else ""
+            lines.append(f"  {value}{comment}")
+    return "\n".join(lines) + "\n"

@@ -28,6 +28,16 @@ def inv_pose(T: np.ndarray) -> np.ndarray:
     return Ti
 
 
+def rigid(T: np.ndarray) -> np.ndarray:
+    """T with its rotation block projected onto SO(3): products of poses from other libraries
+    and first-order updates drift off it, and inv_pose (a transpose) would amplify that."""
+    U, _, Vt = np.linalg.svd(T[:3, :3])
+    R = U @ Vt
+    if np.linalg.det(R) < 0:
+        R = U @ np.diag([1.0, 1.0, -1.0]) @ Vt
+    return make_pose(R, T[:3, 3])
+
+
 def relative(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
     """Motion of b in the frame of a: inv(Ta) @ Tb."""
     return inv_pose(Ta) @ Tb

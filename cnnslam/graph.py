@@ -30,7 +30,6 @@ log = logging.getLogger(__name__)
 WORLD_GRAVITY_DIR = (0.0, 0.0, -1.0)  # gravity points down the world z axis (REP-103, z up)
 VELOCITY_PRIOR_SIGMA_M_S = 2.0  # weak: the first velocity is only a guess from the poses
 BIAS_PRIOR_SIGMAS = (0.1, 0.1, 0.1, 0.01, 0.01, 0.01)  # accel m/s^2, gyro rad/s at the start
-BIAS_RW_SIGMAS = (3.0e-4, 3.0e-4, 3.0e-4, 2.0e-5, 2.0e-5, 2.0e-5)  # per sqrt(s): accel, gyro
 
 
 def _pose(T: np.ndarray) -> gtsam.Pose3:
@@ -61,6 +60,8 @@ class PoseGraph:
         relinearize_threshold: float = 0.1,
         relinearize_skip: int = 10,
         factorization: str = "QR",
+        accel_bias_rw_m_s3_sqrt_hz: float = 3.0e-4,
+        gyro_bias_rw_rad_s2_sqrt_hz: float = 2.0e-5,
     ) -> None:
         if robust_kernel not in ("huber", "cauchy", "none"):
             raise ValueError(f"robust_kernel must be huber, cauchy or none, got {robust_kernel!r}")
@@ -73,6 +74,10 @@ class PoseGraph:
         self.free_translation_sigma_m = free_translation_sigma_m
         self.mode = mode
         self.max_iterations = max_iterations
+        # Bias random walks per sqrt(s): accel then gyro, as gtsam's ConstantBias orders them.
+        self.bias_rw_sigmas = np.array(
+            [accel_bias_rw_m_s3_sqrt_hz] * 3 + [gyro_bias_rw_rad_s2_sqrt_hz] * 3
+        )
         self._graph = gtsam.NonlinearFactorGraph()  # every factor, for errors and batch LM
         self._values = gtsam.Values()  # latest estimate (initial guesses until optimised)
         self._indices: list[int] = []
@@ -123,6 +128,13 @@ class PoseGraph:
         measured = gtsam.Pose3(gtsam.Rot3(np.asarray(R, dtype=np.float64)), t_guess)
         self._add(gtsam.BetweenFactorPose3(X(i), X(j), measured, noise))
 
+    def add_relative(self, i: int, j: int, T: np.ndarray, information: np.ndarray) -> None:
+        """Pose of scan j in the frame of scan i with its 6x6 information (rotation then
+        translation, right perturbation): registration results and loops."""
+        info = 0.5 * (information + information.T)
+        noise = self._robust(gtsam.noiseModel.Gaussian.Information(info))
+        self._add(gtsam.BetweenFactorPose3(X(i), X(j), _pose(T), noise))
+
     def add_gravity(
         self,
         i: int,
@@ -141,7 +153,6 @@ class PoseGraph:
         i: int,
         j: int,
         pim: gtsam.PreintegratedImuMeasurements,
-        bias_rw_sigmas: np.ndarray = BIAS_RW_SIGMAS,
     ) -> None:
         """Full-IMU mode: an ImuFactor between scans i and j with velocity V and bias B states."""
         if not self._values.exists(V(i)):
@@ -160,7 +171,7 @@ class PoseGraph:
             self._insert(V(j), (Tj[:3, 3] - Ti[:3, 3]) / dt)
             self._insert(B(j), self._current().atConstantBias(B(i)))
         self._add(gtsam.ImuFactor(X(i), V(i), X(j), V(j), B(i), pim))
-        sig = np.asarray(bias_rw_sigmas, dtype=np.float64) * np.sqrt(max(pim.deltaTij(), 1e-6))
+        sig = self.bias_rw_sigmas * np.sqrt(max(pim.deltaTij(), 1e-6))
         self._add(
             gtsam.BetweenFactorConstantBias(
                 B(i), B(j), gtsam.imuBias.ConstantBias(), gtsam.noiseModel.Diagonal.Sigmas(sig)
@@ -203,7 +214,15 @@ class PoseGraph:
             "poses": len(self._indices),
             "factors": int(self._graph.size()),
         }
-        log.info("pose graph: %s", info)
+        log.info(
+            "pose graph: %d poses, %d factors, error %.4g -> %.4g in %d iterations (%.2f s)",
+            info["poses"],
+            info["factors"],
+            info["initial_error"],
+            info["final_error"],
+            info["iterations"],
+            info["time_s"],
+        )
         return info
 
     # -- results ---------------------------------------------------------------------------
@@ -267,3 +286,18 @@ class PoseGraph:
     def _relative_rotation(self, i: int, j: int) -> np.ndarray:
         Ti, Tj = self._guess(i), self._guess(j)
         return Ti[:3, :3].T @ Tj[:3, :3]
+
+
+def pose_graph(cfg, imu_cfg) -> PoseGraph:
+    """The PoseGraph of a GraphConfig (and the bias random walks of an ImuConfig)."""
+    return PoseGraph(
+        robust_kernel=cfg.robust_kernel,
+        robust_threshold=cfg.robust_threshold,
+        prior_sigma_rad=cfg.prior_sigma_rad,
+        prior_sigma_m=cfg.prior_sigma_m,
+        free_rotation_sigma_rad=cfg.free_rotation_sigma_rad,
+        mode=cfg.mode,
+        max_iterations=cfg.max_iterations,
+        accel_bias_rw_m_s3_sqrt_hz=imu_cfg.accel_bias_rw_m_s3_sqrt_hz,
+        gyro_bias_rw_rad_s2_sqrt_hz=imu_cfg.gyro_bias_rw_rad_s2_sqrt_hz,
+    )

@@ -7,7 +7,7 @@ import gtsam
 import numpy as np
 
 from cnnslam.errors import CnnSlamError
-from cnnslam.geometry import skew, so3_exp
+from cnnslam.geometry import make_pose, rpy_to_matrix, skew, so3_exp
 from cnnslam.types import ImuSamples
 
 GRAVITY_M_S2 = 9.80665
@@ -207,3 +207,98 @@ def preintegrate(
             mid = 0.5 * (values[k] + values[k + 1])
             pim.integrateMeasurement(mid[:3], mid[3:], dt)
     return pim
+
+
+class ImuRotations:
+    """Relative rotations and gravity directions from one log's IMU stream, in the LiDAR frame."""
+
+    def __init__(
+        self,
+        imu: ImuSamples,
+        extrinsic_rpy_deg=(0.0, 0.0, 0.0),
+        extrinsic_xyz_m=(0.0, 0.0, 0.0),
+        time_offset_s: float = 0.0,
+        gyro_noise_rad_s_sqrt_hz: float = GYRO_NOISE_RAD_S_SQRT_HZ,
+        accel_noise_m_s2_sqrt_hz: float = 2.0e-3,
+        static_init_s: float = 1.0,
+        gravity_m_s2: float = GRAVITY_M_S2,
+        max_gap_s: float = 0.05,
+        gravity_accel_tolerance_m_s2: float = 0.3,
+        rotation_sigma_floor_rad: float = 0.0,
+    ) -> None:
+        self.imu = imu
+        self.R_lidar_imu = rpy_to_matrix(*np.radians(extrinsic_rpy_deg))
+        self.T_lidar_imu = make_pose(self.R_lidar_imu, np.asarray(extrinsic_xyz_m, dtype=float))
+        self.time_offset_s = time_offset_s
+        self.gyro_noise = gyro_noise_rad_s_sqrt_hz
+        self.accel_noise = accel_noise_m_s2_sqrt_hz
+        self.gravity_m_s2 = gravity_m_s2
+        self.max_gap_s = max_gap_s
+        self.tolerance_m_s2 = gravity_accel_tolerance_m_s2
+        self.sigma_floor_rad = rotation_sigma_floor_rad
+        self.bias = estimate_gyro_bias(imu, window_s=static_init_s, gravity_m_s2=gravity_m_s2)
+        self.g_world = np.array([0.0, 0.0, -1.0])  # gravity in the first scan's frame, once seen
+        self._params = None
+
+    def between(self, t0_ns: int, t1_ns: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """(R, cov) of the LiDAR at t1 in its frame at t0, or None when the IMU has a gap there."""
+        off = int(round(self.time_offset_s / NS))
+        if find_gaps(self.imu, t0_ns + off, t1_ns + off, self.max_gap_s):
+            return None
+        R, cov = integrate_rotation(
+            self.imu,
+            t0_ns,
+            t1_ns,
+            bias=self.bias,
+            gyro_noise_rad_s_sqrt_hz=self.gyro_noise,
+            extrinsic_R=self.R_lidar_imu,
+            time_offset_s=self.time_offset_s,
+        )
+        w, V = np.linalg.eigh(0.5 * (cov + cov.T))
+        return R, (V * np.maximum(w, self.sigma_floor_rad**2)) @ V.T  # sigma floored
+
+    def gravity(self, t_ns: int, velocity_m_s: np.ndarray | None = None) -> np.ndarray | None:
+        """Unit gravity direction in the LiDAR frame at t, or None while accelerating."""
+        return gravity_direction(
+            self.imu,
+            t_ns,
+            tolerance_m_s2=self.tolerance_m_s2,
+            gravity_m_s2=self.gravity_m_s2,
+            extrinsic_R=self.R_lidar_imu,
+            time_offset_s=self.time_offset_s,
+            velocity_m_s=velocity_m_s,
+        )
+
+    def preintegrated(self, t0_ns: int, t1_ns: int) -> gtsam.PreintegratedImuMeasurements:
+        """Full-IMU mode: the preintegrated measurement between two scans."""
+        if self._params is None:
+            self._params = preintegration_params(
+                gravity_m_s2=self.gravity_m_s2,
+                gyro_noise_rad_s_sqrt_hz=self.gyro_noise,
+                accel_noise_m_s2_sqrt_hz=self.accel_noise,
+                T_lidar_imu=self.T_lidar_imu,
+                gravity_dir_world=self.g_world,
+            )
+        bias = None if self.bias is None else np.concatenate([np.zeros(3), self.bias])
+        return preintegrate(
+            self.imu, t0_ns, t1_ns, self._params, bias=bias, time_offset_s=self.time_offset_s
+        )
+
+
+def imu_rotations(cfg, imu: ImuSamples | None, rotation_sigma_floor_rad: float = 0.0):
+    """The ImuRotations of an ImuConfig, or None for a log without (enough) IMU."""
+    if imu is None or len(imu) < 2:
+        return None
+    return ImuRotations(
+        imu,
+        extrinsic_rpy_deg=cfg.extrinsic_rpy_deg,
+        extrinsic_xyz_m=cfg.extrinsic_xyz_m,
+        time_offset_s=cfg.time_offset_s,
+        gyro_noise_rad_s_sqrt_hz=cfg.gyro_noise_rad_s_sqrt_hz,
+        accel_noise_m_s2_sqrt_hz=cfg.accel_noise_m_s2_sqrt_hz,
+        static_init_s=cfg.static_init_s,
+        gravity_m_s2=cfg.gravity_m_s2,
+        max_gap_s=cfg.max_gap_s,
+        gravity_accel_tolerance_m_s2=cfg.gravity_accel_tolerance_m_s2,
+        rotation_sigma_floor_rad=rotation_sigma_floor_rad,
+    )

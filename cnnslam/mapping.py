@@ -261,3 +261,13 @@ class VoxelMap:
         self._keys = np.insert(self._keys, pos, keys)
         self._xyz = np.insert(self._xyz, pos, xyz[first], axis=0)
         self._intensity = np.insert(self._intensity, pos, inten[first])
+
+
+def voxel_map(cfg) -> VoxelMap:
+    """The VoxelMap of a MappingConfig."""
+    return VoxelMap(
+        voxel_size_m=cfg.voxel_size_m,
+        max_points=cfg.max_points,
+        min_range_m=cfg.min_range_m,
+        max_range_m=cfg.max_range_m,
+    )

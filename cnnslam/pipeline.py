@@ -1,29 +1,28 @@
 # SPDX-License-Identifier: MIT
-"""The mapping job: log -> CNN translations + IMU rotations -> pose graph -> map, results folder."""
+"""The mapping job: log -> odometry (CNN + IMU, registration) -> pose graph -> map, results."""
 
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import json
 import logging
 import queue
 import signal
 import threading
 import time
-from collections import defaultdict, deque
+from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from cnnslam import factories
 from cnnslam.config import Config, dump_config
 from cnnslam.errors import InputError
-from cnnslam.geometry import make_pose
 from cnnslam.io.atomic import atomic_write
 from cnnslam.io.registry import open_log
 from cnnslam.io.trajectory import write_kitti_poses, write_tum
+from cnnslam.lidar.rings import RingFiller
+from cnnslam.mapping import ScanStore, deskew, thin_scan, voxel_map
 
 log = logging.getLogger(__name__)
 
@@ -40,7 +39,10 @@ class MapSummary:
     scans_per_s: float = 0.0
     stage_s: dict = field(default_factory=dict)
     map_points: int = 0
+    rings: str | None = None  # where the ring index came from
+    translation_source: str = "CNN-t"
     rotation_source: dict = field(default_factory=dict)
+    registered: int | None = None  # steps whose registration was accepted (None: off)
     optimizer: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
     interrupted: bool = False
@@ -48,13 +50,19 @@ class MapSummary:
 
     def format(self) -> str:
         """A few lines for the terminal."""
-        stages = ", ".join(f"{k} {v:.2f}s" for k, v in self.stage_s.items())
+        stages = ", ".join(
+            f"{STAGES.get(k, k)} {v:.2f}" for k, v in self.stage_s.items() if v >= 0.005
+        )
+        sources = ", ".join(f"{k} {v}" for k, v in self.rotation_source.items())
         lines = [
             f"mapped {self.scans} scans, {self.distance_m:.1f} m, in {self.wall_s:.1f} s "
             f"({self.scans_per_s:.1f} scans/s); map {self.map_points} points",
-            f"stages: {stages}",
-            f"rotation from: {self.rotation_source}",
+            f"seconds per stage: {stages}",
+            f"translation from {self.translation_source}, rotation from {sources}; rings from "
+            f"{self.rings}",
         ]
+        if self.registered is not None:
+            lines.append(f"registration accepted for {self.registered} of {self.scans - 1} steps")
         if self.evaluation:
             e = self.evaluation
             lines.append(
@@ -65,6 +73,23 @@ class MapSummary:
             lines.append("interrupted: results hold the scans finished before the stop")
         lines.append(f"results in {self.output}")
         return "\n".join(lines)
+
+
+# The stages of summary.stage_s, as the terminal names them.
+STAGES = {
+    "read": "reading the log",
+    "load": "loading models",
+    "encode": "encoding",
+    "cnn": "CNN-t",
+    "rotation": "rotation",
+    "refine": "CNN-t refinement",
+    "register": "registration",
+    "graph": "graph building",
+    "thin": "sweeps de-skewed and thinned (beside the odometry)",
+    "map": "map building",
+    "optimize": "optimisation",
+    "write": "writing results",
+}
 
 
 class _Timer:
@@ -83,7 +108,8 @@ class _Timer:
 
 
 class Mapper:
-    """Offline map building from one log (paper Sec. IV: CNN odometry with IMU rotations)."""
+    """Offline map building from one log: CNN + IMU odometry refined by registration (paper
+    Sec. IV and beyond), the pose graph optimised, the scans mapped by the optimised poses."""
 
     def __init__(self, config: Config, log_path: str | Path, out_dir: str | Path, progress=None):
         self.config = config
@@ -92,18 +118,15 @@ class Mapper:
         self.progress = progress
         self.timer = _Timer()
         self.summary = MapSummary(log=str(self.log_path), output=str(self.out_dir))
-        self.stamps_ns: list[int] = []
-        self.rotation_source: dict[str, int] = defaultdict(int)
         self._stop_requested = False  # set by the first Ctrl-C: stop reading, keep the rest
 
     def run(self) -> MapSummary:
         """Odometry, optimisation, map and results, in that order."""
         t0 = time.perf_counter()
-        _pin_malloc_thresholds()
         with _deferred_interrupt(self):
             self._open_log()
-            self._load_models()
-            self._estimate_odometry()
+            self._build_odometry()
+            self._run_odometry()
             self._optimize()
             self._build_map()
             self._evaluate()
@@ -129,27 +152,97 @@ class Mapper:
             self.gt = self.reader.ground_truth()
         self.out_dir.mkdir(parents=True, exist_ok=True)
 
-    def _load_models(self) -> None:
+    def _build_odometry(self) -> None:
+        """The models, the rotation source, the registration and the graph of the config."""
+        from cnnslam import odometry
+        from cnnslam.graph import pose_graph
+        from cnnslam.imu import imu_rotations
+
+        cfg = self.config
         with self.timer("load"):
-            self.translation_model = factories.translation_model(self.config.model)
-            self.encoder = self.translation_model.encoder()
-            self.refiner = factories.translation_refiner(self.config.model, self.translation_model)
-            self.rotation_model = None  # loaded on first need: logs with an IMU never pay for it
-            self.classifier = None
-            self.ring_filler = factories.ring_filler(self.config.input)
-            self.graph = factories.pose_graph(self.config.graph)
-            self.imu_rotations = (
-                factories.imu_rotations(self.config.imu, self.imu) if self.imu is not None else None
+            self.graph = pose_graph(cfg.graph, cfg.imu)
+            self.translation_model = odometry.translation_model(cfg.model)
+            self.refiner = odometry.translation_refiner(cfg.model, self.translation_model)
+            imu = imu_rotations(cfg.imu, self.imu, cfg.odometry.rotation_sigma_floor_rad)
+            networks = odometry.NetworkRotations(
+                cfg.model.rotation_checkpoint, cfg.model.rotation_classifiers, cfg.model.threads
             )
-        if self.imu_rotations is None:
+            self.rotations = odometry.RotationSource(imu, networks, warn=self._warn)
+            reg = odometry.registration(cfg.registration) if cfg.odometry.registration else None
+            self.ring_filler = RingFiller(cfg.input.sensor)
+        if imu is None:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
+        self.odometry = odometry.Odometry(
+            self.graph,
+            self.translation_model,
+            self.rotations,
+            registration=reg,
+            refiner=self.refiner,
+            use_gravity=cfg.imu.use_gravity,
+            gravity_sigma_rad=cfg.imu.gravity_sigma_rad,
+            imu_preintegration=cfg.graph.imu_mode == "preintegration",
+            translation_sigma_floor_m=cfg.odometry.translation_sigma_floor_m,
+            fallback_sigma_m=cfg.odometry.fallback_sigma_m,
+            warn=self._warn,
+            timer=self.timer,
+        )
+
+    def _run_odometry(self) -> None:
+        """The one pass over the log: each scan's step, and its sweep kept for the map."""
+        keeper = _MapKeeper(self) if self.config.output.write_map else None
+        self._store = keeper.store if keeper else None
+        try:
+            for scan in self._timed_iter(self._scans(), "read"):
+                if self._stop_requested:
+                    raise KeyboardInterrupt
+                if len(self.odometry.stamps_ns) == 0:
+                    self._check_sensor(scan)
+                step = self.odometry.step(scan)
+                if self.config.graph.mode == "incremental":
+                    with self.timer("graph"):
+                        self.graph.update()
+                if keeper is not None:
+                    keeper.keep(step, scan)
+                if self.progress is not None:
+                    self.progress(step.index + 1, self._expected_scans())
+        except KeyboardInterrupt:
+            self.summary.interrupted = True
+            log.warning("interrupted after %d scans: finishing with those", len(self.stamps_ns))
+        finally:
+            if keeper is not None:
+                keeper.close()  # every queued sweep stored (or its error raised)
+        if len(self.stamps_ns) < 2:
+            raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
+        self.summary.scans = len(self.stamps_ns)
+        self.summary.rotation_source = dict(self.rotations.counts)
+        self.summary.rings = self.ring_filler.method
+        if self.odometry.registration is not None:
+            self.summary.registered = self.odometry.registered
+        self.summary.translation_source = (
+            "CNN-t" if self.odometry.translation is not None else "constant velocity"
+        )
+
+    def _check_sensor(self, scan) -> None:
+        """A CNN-t trained for another beam count cannot read this sensor: the translation
+        prior becomes constant velocity (the registration and the IMU carry the odometry)."""
+        rings = self.odometry.encoder.n_rings
+        n = self.ring_filler.n_rings
+        if n is not None and n != rings:
+            self._warn(
+                f"the CNN-t reads {rings}-beam scans, this sensor has {n} beams: translation "
+                "prior from constant velocity"
+            )
+            self.odometry.translation = self.odometry.encoder = self.odometry.refiner = None
+
+    @property
+    def stamps_ns(self) -> list[int]:
+        return self.odometry.stamps_ns
 
     def _scans(self):
         """Scans of the log after the configured skip, up to max_scans, with rings filled."""
         cfg = self.config.input
         n_used = 0
-        it = iter(self.reader)
-        for k, scan in enumerate(it):
+        for k, scan in enumerate(self.reader):
             if k < cfg.skip_scans:
                 continue
             if cfg.max_scans is not None and n_used >= cfg.max_scans:
@@ -159,165 +252,6 @@ class Mapper:
                 continue
             n_used += 1
             yield self.ring_filler(scan)
-
-    def _estimate_odometry(self) -> None:
-        """The one pass over the log: a translation and a rotation factor per step, and each
-        sweep deskewed with its step's motion, thinned and kept for the map (_keep_for_map)."""
-        T_prev = np.eye(4)
-        self._recent: deque[np.ndarray] = deque(maxlen=8)  # encoded frames for the rotation net
-        self._prev_scan = None  # the classifiers' M_{n-1} is encoded from it on demand
-        # The refined motions of the last N steps, which warp the older frames.
-        self._steps: deque[np.ndarray] = deque(
-            maxlen=self.refiner.n_previous if self.refiner else 1
-        )
-        self._store = None
-        if self.config.output.write_map:
-            self._store = factories.scan_store(self.out_dir, self.config.mapping)
-            self._keeper = _Worker(self._store_sweep, "cnnslam-map-keeper")
-            self._first_scan = None
-        try:
-            for scan in self._timed_iter(self._scans(), "read"):
-                if self._stop_requested:
-                    raise KeyboardInterrupt
-                i = len(self.stamps_ns)
-                with self.timer("encode"):
-                    image = self.encoder.encode_scan(scan)
-                    self._recent.append(image)
-                with self.timer("cnn"):
-                    pred = self.translation_model.push(image)
-                with self.timer("rotation"):  # IMU, or the networks without one
-                    rotation = self._rotation(i, scan) if i > 0 else None
-                if self.refiner is not None and i > 0:
-                    with self.timer("refine"):
-                        pred = (self._refined(pred[0], rotation[0]), pred[1])
-                with self.timer("graph"):
-                    if i == 0:
-                        self.graph.add_pose(0, np.eye(4))  # anchored by the graph's prior
-                    else:
-                        t, t_cov = pred
-                        R, R_cov = rotation
-                        T_prev = T_prev @ make_pose(R, t)
-                        self.graph.add_pose(i, T_prev)
-                        self.graph.add_rotation(i - 1, i, R, R_cov)
-                        self.graph.add_translation(i - 1, i, t, t_cov)
-                        self._add_gravity(i, scan.stamp_ns, t)
-                        self._add_imu_factor(i, scan.stamp_ns)
-                    if self.config.graph.mode == "incremental":
-                        self.graph.update()
-                if self._store is not None:
-                    step = None if i == 0 else make_pose(rotation[0], pred[0])
-                    self._keep_for_map(i, scan, step)
-                self.stamps_ns.append(scan.stamp_ns)
-                self._prev_scan = scan
-                if self.progress is not None:
-                    self.progress(i + 1, self._expected_scans())
-        except KeyboardInterrupt:
-            self.summary.interrupted = True
-            log.warning("interrupted after %d scans: finishing with those", len(self.stamps_ns))
-        finally:
-            if self._store is not None:
-                self._keeper.close()  # every queued sweep stored (or its error raised)
-        if len(self.stamps_ns) < 2:
-            raise InputError(f"{self.log_path}: fewer than two usable scans, nothing to map")
-        self.summary.scans = len(self.stamps_ns)
-        self.summary.rotation_source = dict(self.rotation_source)
-
-    def _refined(self, t: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """The newest step's translation refined on the older frames warped by the estimates
-        (nn.models.refine_translations); the first N - 1 steps keep the first pass's."""
-        from cnnslam.nn.models import refine_translations  # torch stays out of the io paths
-
-        self._steps.append(make_pose(R, t))
-        n = self.refiner.n_previous
-        if len(self._steps) < n:
-            return t
-        frames = np.stack(list(self._recent)[-(n + 1) :])
-        steps = np.concatenate([np.eye(4)[None], np.stack(self._steps)])
-        refined = refine_translations(self.refiner, frames, steps)[-1]
-        self._steps[-1] = refined
-        return refined[:3, 3].copy()
-
-    def _keep_for_map(self, i: int, scan, step: np.ndarray | None) -> None:
-        """Deskew sweep i with the motion of its step (the first sweep with the second step's,
-        so it waits for it), thin it and store it. The odometry's motion, not the optimised
-        one: the two differ by millimetres over a sweep, and one read of the log is saved."""
-        cfg = self.config.mapping
-        if step is None:
-            self._first_scan = scan
-            return
-        todo = [(0, self._first_scan), (i, scan)] if i == 1 else [(i, scan)]
-        period_s = max((scan.stamp_ns - self.stamps_ns[i - 1]) * 1e-9, 1e-3)
-        for k, sc in todo:
-            if k % cfg.scan_stride == 0:
-                self._keeper.put((k, sc, step, period_s))
-        self._first_scan = None
-
-    def _store_sweep(self, item) -> None:
-        """Worker thread: its numpy work overlaps the CNN and the reader (both free the GIL)."""
-        k, scan, step, period_s = item
-        cfg = self.config.mapping
-        with self.timer("thin"):
-            xyz = scan.xyz
-            if cfg.deskew and scan.point_time is not None:
-                xyz = factories.deskew(xyz, scan.point_time, step, period_s)
-            self._store.append(k, *factories.thin_scan(xyz, scan.intensity, cfg))
-
-    def _rotation(self, i: int, scan):
-        """Relative rotation of step i-1 -> i: IMU when it covers the step, else the networks."""
-        if self.imu_rotations is not None:
-            result = self.imu_rotations.between(self.stamps_ns[i - 1], scan.stamp_ns)
-            if result is not None:
-                self.rotation_source["imu"] += 1
-                return result
-            self._warn("IMU gap: rotation of the step from the rotation network")
-        if not self.config.model.rotation_classifiers:
-            self.rotation_source["network"] += 1
-            return self._network_rotation()
-        # Sec. III-C: candidates of scan i's points against the fine matrix of scan i-1.
-        if self.classifier is None:
-            self.classifier = factories.classifier_rotation_model(self.config.model)
-        self.rotation_source["classifier"] += 1
-        prev = self.classifier.encoder().encode_scan(self._prev_scan)
-        probs = self.classifier.axis_probabilities(prev, scan.xyz, scan.intensity, scan.ring)
-        if len(probs) == 3:
-            return self.classifier.estimate(probs)
-        return self.classifier.estimate_with(probs, *self._network_rotation())
-
-    def _network_rotation(self):
-        """CNN-R's rotation of the newest step, from the recent encoded frames."""
-        if self.rotation_model is None:
-            self.rotation_model = factories.rotation_model(self.config.model)
-        n1 = self.rotation_model.n_previous + 1
-        frames = list(self._recent)[-n1:]
-        frames = [frames[0]] * (n1 - len(frames)) + frames  # warm-up: repeat the oldest
-        return self.rotation_model.predict(np.stack(frames))
-
-    def _add_imu_factor(self, i: int, stamp_ns: int) -> None:
-        """Full-IMU mode (beyond the paper): a preintegrated ImuFactor with velocity and bias."""
-        if self.imu_rotations is None or self.config.graph.imu_mode != "preintegration":
-            return
-        t0 = self.stamps_ns[i - 1]
-        if self.imu_rotations.between(t0, stamp_ns) is not None:
-            pim = self.imu_rotations.preintegrated(t0, stamp_ns)
-            self.graph.add_imu_preintegrated(i - 1, i, pim)
-
-    def _add_gravity(self, i: int, stamp_ns: int, t: np.ndarray) -> None:
-        """Roll/pitch factors for scans i-1 and i from the accelerometer; the world is the first
-        scan's frame, whose measured gravity is the reference. t (the step's translation) gives
-        the velocity that removes the centripetal acceleration of turns."""
-        if self.imu_rotations is None or not self.config.imu.use_gravity:
-            return
-        dt = (stamp_ns - self.stamps_ns[i - 1]) * 1e-9
-        v = np.asarray(t) / max(dt, 1e-3)
-        for k, stamp in ((0, self.stamps_ns[0]), (i, stamp_ns)) if i == 1 else ((i, stamp_ns),):
-            g = self.imu_rotations.gravity(stamp, velocity_m_s=v)
-            if k == 0:
-                self._g_world = g if g is not None else np.array([0.0, 0.0, -1.0])
-                self.imu_rotations.g_world = self._g_world
-            if g is not None:
-                self.graph.add_gravity(
-                    k, g, self.config.imu.gravity_sigma_rad, g_dir_in_world=self._g_world
-                )
 
     def _optimize(self) -> None:
         with self.timer("optimize"):
@@ -330,7 +264,7 @@ class Mapper:
         """The kept sweeps moved by their optimised poses into the voxel map."""
         if self._store is None:
             return
-        self.voxel_map = factories.voxel_map(self.config.mapping)
+        self.voxel_map = voxel_map(self.config.mapping)
         try:
             with self.timer("map"):
                 for k, xyz, intensity in self._store:
@@ -344,8 +278,10 @@ class Mapper:
         """Score against the log's ground truth when it has one (LiDAR frame, first scan origin)."""
         if self.gt is None or len(self.gt) < 2:
             return
-        self.gt_poses = factories.ground_truth_at(self.gt, np.asarray(self.stamps_ns))
-        self.summary.evaluation = factories.quick_evaluation(self.gt_poses, self.poses)
+        from cnnslam.evaluation.summary import ground_truth_at, quick_evaluation
+
+        self.gt_poses = ground_truth_at(self.gt, np.asarray(self.stamps_ns))
+        self.summary.evaluation = quick_evaluation(self.gt_poses, self.poses)
 
     def _write_results(self) -> None:
         out = self.out_dir
@@ -355,12 +291,17 @@ class Mapper:
             with atomic_write(out / "config.yaml") as f:
                 f.write(dump_config(self.config))
             if self.config.output.write_map and len(self.voxel_map):
+                from cnnslam.io.ply import colorize, write_ply
+
                 xyz, intensity = self.voxel_map.points()
-                factories.write_map(out / "map.ply", xyz, intensity, self.config.mapping.color)
+                color = self.config.mapping.color
+                values = intensity if color == "intensity" else xyz[:, 2]
+                write_ply(out / "map.ply", xyz, intensity=intensity, rgb=colorize(values, color))
             if self.config.output.write_picture:
+                from cnnslam.visualization import top_view
+
                 xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
-                gt = getattr(self, "gt_poses", None)
-                factories.top_view(out / "map_topview.png", self.poses, xyz, gt)
+                top_view(out / "map_topview.png", self.poses, xyz, getattr(self, "gt_poses", None))
 
     def _write_summary(self) -> None:
         """summary.json last: its presence says the run finished (all the rest is in place)."""
@@ -400,18 +341,46 @@ class Mapper:
         self.summary.warnings.append({"message": message, "count": 1})
 
 
-def _pin_malloc_thresholds() -> None:
-    """Fix glibc's mmap threshold at 32 MB instead of letting it grow after the first freed
-    multi-MB scan buffer (it would then serve every scan from the heap, which fragments: RSS grew
-    ~1.5 MB a scan on a 4541-scan log). Not lower: below a scan's size every temporary array is
-    a fresh mmap whose pages the kernel zeroes, a third of the run in system time."""
-    try:
-        libc = ctypes.CDLL("libc.so.6")
-    except OSError:  # not glibc: nothing to do
-        return
-    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
-    libc.mallopt(M_MMAP_THRESHOLD, 32 << 20)
-    libc.mallopt(M_TRIM_THRESHOLD, 64 << 20)
+class _MapKeeper:
+    """Each sweep de-skewed with its step's motion (the first with the second step's, so it
+    waits for it), thinned and stored by a worker thread whose numpy work overlaps the CNN and
+    the reader. The odometry's motion, not the optimised one: the two differ by millimetres
+    over a sweep, and one read of the log is saved."""
+
+    def __init__(self, mapper: Mapper) -> None:
+        self.cfg = mapper.config.mapping
+        self.timer = mapper.timer
+        self.stamps_ns = mapper.odometry.stamps_ns
+        self.store = ScanStore(mapper.out_dir, self.cfg.max_range_m)
+        self._worker = _Worker(self._store_sweep, "cnnslam-map-keeper")
+        self._first = None
+
+    def keep(self, step, scan) -> None:
+        if step.motion is None:
+            self._first = scan
+            return
+        i = step.index
+        todo = [(0, self._first), (i, scan)] if i == 1 else [(i, scan)]
+        period_s = max((scan.stamp_ns - self.stamps_ns[i - 1]) * 1e-9, 1e-3)
+        for k, sc in todo:
+            if k % self.cfg.scan_stride == 0:
+                self._worker.put((k, sc, step.motion, period_s))
+        self._first = None
+
+    def close(self) -> None:
+        self._worker.close()
+
+    def _store_sweep(self, item) -> None:
+        k, scan, motion, period_s = item
+        cfg = self.cfg
+        with self.timer("thin"):
+            xyz = scan.xyz
+            if cfg.deskew and scan.point_time is not None:
+                xyz = deskew(xyz, scan.point_time, motion, scan_period_s=period_s)
+            kept = thin_scan(
+                xyz, scan.intensity, cfg.voxel_size_m, cfg.min_range_m, cfg.max_range_m
+            )
+            self.store.append(k, *kept)
 
 
 def _prefetch(iterable, depth: int = 4):
@@ -505,23 +474,3 @@ def _deferred_interrupt(mapper: Mapper):
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-
-
-def run_demo(out_dir: str | Path, seconds: float = 12.0, progress=None) -> MapSummary:
-    """Simulate a short urban drive with the HDL-64E and map it with the shipped model."""
-    from cnnslam.config import Config
-    from cnnslam.simulation import simulate_log
-
-    out_dir = Path(out_dir)
-    log_path = out_dir / "demo.mcap"
-    if not log_path.exists():
-        simulate_log(
-            log_path,
-            world="urban",
-            sensor="hdl64e",
-            imu_grade="oxts-rt3003",
-            seconds=seconds,
-            seed=7,
-            progress=progress,
-        )
-    return Mapper(Config(), log_path, out_dir, progress=progress).run()

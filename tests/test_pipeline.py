@@ -10,10 +10,11 @@ import sys
 import numpy as np
 import pytest
 
-from cnnslam import factories
+from cnnslam import odometry
 from cnnslam.config import load_config
 from cnnslam.errors import CheckpointError
 from cnnslam.geometry import inv_pose, make_pose, rot_y, so3_exp, so3_log
+from cnnslam.imu import imu_rotations
 from cnnslam.io.mcap import McapReader, McapWriter
 from cnnslam.io.ply import read_ply
 from cnnslam.io.trajectory import read_kitti_poses, read_tum, write_kitti_poses
@@ -100,13 +101,13 @@ class ConstantRefiner:
 
 
 def _run(monkeypatch, log, gt, out, overrides=None, refiner=None, **oracle):
-    monkeypatch.setattr(
-        factories, "translation_model", lambda cfg: OracleTranslations(gt, **oracle)
-    )
-    monkeypatch.setattr(factories, "rotation_model", lambda cfg: OracleRotations(gt))
-    monkeypatch.setattr(factories, "translation_refiner", lambda cfg, first: refiner)
-    cfg = load_config(None, overrides or {})
-    return Mapper(cfg, log, out).run()
+    monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt, **oracle))
+    monkeypatch.setattr(odometry, "rotation_model", lambda path, threads=1: OracleRotations(gt))
+    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first: refiner)
+    # The paper's CNN + IMU path: these tests hold the graph and IMU machinery to known answers
+    # (registration has its own tests).
+    overrides = {"odometry": {"registration": False}, **(overrides or {})}
+    return Mapper(load_config(None, overrides), log, out).run()
 
 
 def _lidar_only(log, folder):
@@ -150,18 +151,18 @@ def test_the_refiner_adds_the_motion_it_reads_from_the_third_scan_on(drive, tmp_
 
 def test_refiner_checkpoints_are_checked_against_the_translation_model(tmp_path):
     cfg = load_config(None, {"model": {"refine_checkpoint": str(tmp_path / "none.pt")}})
-    first = factories.translation_model(cfg.model)
+    first = odometry.translation_model(cfg.model)
     with pytest.raises(CheckpointError, match="none.pt: no refining translation model"):
-        factories.translation_refiner(cfg.model, first)
+        odometry.translation_refiner(cfg.model, first)
     assert (
-        factories.translation_refiner(load_config(None, {"model": {"refine": False}}).model, first)
+        odometry.translation_refiner(load_config(None, {"model": {"refine": False}}).model, first)
         is None
     )
-    shipped = factories.translation_refiner(load_config(None, {}).model, first)
+    shipped = odometry.translation_refiner(load_config(None, {}).model, first)
     assert shipped.settings == first.settings and shipped.n_previous == first.n_previous
     first.settings = type(first.settings)(n_rings=16)
     with pytest.raises(CheckpointError, match="the refining model encodes"):
-        factories.translation_refiner(load_config(None, {}).model, first)
+        odometry.translation_refiner(load_config(None, {}).model, first)
 
 
 def test_results_folder_is_complete_and_consistent(drive, tmp_path, monkeypatch):
@@ -227,8 +228,8 @@ def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
                 raise KeyboardInterrupt
             return super().push(image)
 
-    monkeypatch.setattr(factories, "translation_model", lambda cfg: Interrupting(gt))
-    monkeypatch.setattr(factories, "translation_refiner", lambda cfg, first: None)
+    monkeypatch.setattr(odometry, "translation_model", lambda cfg: Interrupting(gt))
+    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first: None)
     summary = Mapper(load_config(), log, tmp_path).run()
     assert summary.interrupted and summary.scans == 12
     assert read_kitti_poses(tmp_path / "poses_kitti.txt").shape == (12, 4, 4)
@@ -262,7 +263,7 @@ def test_gyro_bias_is_removed_from_a_static_start(tmp_path):
     imu = ImuSamples(
         (t * 1e9).astype(np.int64), rate + bias, np.tile([0.0, 0.0, 9.80665], (len(t), 1))
     )
-    rot = factories.imu_rotations(ImuConfig(), imu)
+    rot = imu_rotations(ImuConfig(), imu)
     R, _ = rot.between(int(2e9), int(4e9))
     assert np.allclose(so3_log(R), [0, 0, 0.2], atol=1e-4)
     assert np.allclose(R, so3_exp([0, 0, 0.2]), atol=1e-4)

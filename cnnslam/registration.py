@@ -1,0 +1,119 @@
+# SPDX-License-Identifier: MIT
+"""Scan-to-local-map registration (small_gicp VGICP): the step the CNN and IMU predicted, made
+exact where the geometry allows, with the Hessian that tells where it does not."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from cnnslam.geometry import inv_pose, rotation_angle
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Registered:
+    """One accepted registration: the scan's pose in the map frame and its information."""
+
+    T: np.ndarray  # (4, 4) pose of the scan in the world (map) frame
+    information: np.ndarray  # (6, 6) rotation then translation, right perturbation of T
+    inliers: float  # fraction of the scan's points with a correspondence in the map
+
+
+class Registration:
+    """De-skewed scans against a Gaussian voxel map of the recent scans, in the world frame.
+
+    The map forgets voxels no scan has touched for `map_horizon_scans` insertions, so its memory
+    is bounded by the area of the last few hundred metres. A result is rejected (None) when few
+    points found the map, or when it lands far from the prediction: the caller then keeps the
+    prediction.
+    """
+
+    def __init__(
+        self,
+        downsample_m: float = 0.5,
+        map_voxel_m: float = 1.0,
+        map_horizon_scans: int = 100,
+        min_range_m: float = 2.0,
+        max_range_m: float = 100.0,
+        max_correspondence_m: float = 1.0,
+        max_iterations: int = 20,
+        num_neighbors: int = 10,
+        min_inlier_fraction: float = 0.3,
+        max_jump_m: float = 2.0,
+        max_jump_deg: float = 5.0,
+        information_scale: float = 1.0,
+        num_threads: int = 2,
+    ) -> None:
+        import small_gicp
+
+        self._sg = small_gicp
+        self.downsample_m = downsample_m
+        self.min_range_m = min_range_m
+        self.max_range_m = max_range_m
+        self.max_correspondence_m = max_correspondence_m
+        self.max_iterations = max_iterations
+        self.num_neighbors = num_neighbors
+        self.min_inlier_fraction = min_inlier_fraction
+        self.max_jump_m = max_jump_m
+        self.max_jump_rad = np.radians(max_jump_deg)
+        self.information_scale = information_scale
+        self.num_threads = num_threads
+        self._map = small_gicp.GaussianVoxelMap(map_voxel_m)
+        self._map.set_lru(horizon=map_horizon_scans, clear_cycle=10)
+        self._empty = True
+        self._cloud = None  # the last preprocessed scan, inserted by update()
+        self.last_rejection: str | None = None
+
+    def _preprocess(self, xyz: np.ndarray):
+        r = np.linalg.norm(xyz, axis=1)
+        keep = (r > self.min_range_m) & (r < self.max_range_m)
+        pts = np.asarray(xyz[keep], dtype=np.float64)
+        cloud, _ = self._sg.preprocess_points(
+            pts,
+            downsampling_resolution=self.downsample_m,
+            num_neighbors=self.num_neighbors,
+            num_threads=self.num_threads,
+        )
+        return cloud
+
+    def register(self, xyz: np.ndarray, guess: np.ndarray) -> Registered | None:
+        """The pose of the (de-skewed) scan xyz in the map, started from guess; None when the
+        map is empty or the result is rejected (the reason in last_rejection)."""
+        self.last_rejection = None
+        self._cloud = self._preprocess(xyz)
+        n = self._cloud.size()
+        if self._empty or n == 0:
+            return None
+        res = self._sg.align(
+            self._map,
+            self._cloud,
+            init_T_target_source=np.asarray(guess, dtype=np.float64),
+            max_correspondence_distance=self.max_correspondence_m,
+            num_threads=self.num_threads,
+            max_iterations=self.max_iterations,
+        )
+        T = np.asarray(res.T_target_source)
+        inliers = res.num_inliers / max(n, 1)
+        jump = inv_pose(guess) @ T
+        if inliers < self.min_inlier_fraction:
+            self.last_rejection = "few points matched the local map"
+        elif np.linalg.norm(jump[:3, 3]) > self.max_jump_m:
+            self.last_rejection = "far from the prediction (translation)"
+        elif rotation_angle(jump[:3, :3]) > self.max_jump_rad:
+            self.last_rejection = "far from the prediction (rotation)"
+        if self.last_rejection is not None:
+            return None
+        H = np.asarray(res.H) * self.information_scale
+        return Registered(T=T, information=0.5 * (H + H.T), inliers=inliers)
+
+    def update(self, T: np.ndarray) -> None:
+        """Add the scan last given to register() to the map at its final pose T."""
+        if self._cloud is None:
+            return
+        self._map.insert(self._cloud, np.asarray(T, dtype=np.float64))
+        self._empty = False
+        self._cloud = None
