@@ -230,8 +230,7 @@ def test_shipped_refiner_takes_back_most_of_an_error_in_the_first_estimate(error
 def test_shipped_rotation_model_reads_the_turn_of_a_simulated_drive(yaw_deg):
     """Known answer: an urban drive at 1 m a sweep turning right by 2 or left by 1 deg a sweep
     (20 / 10 deg/s; a world seed no training drive used); the shipped CNN-R must find the yaw to
-    within 25 %, with a proper rotation and covariance. The first session's CNN-Rt reads
-    -1.6 deg for a -3 deg turn."""
+    within 25 %, with a proper rotation and covariance."""
     from cnnslam.geometry import make_pose, rot_z, so3_log
 
     T = [make_pose(t=[0.0, 0.0, 1.73])]
