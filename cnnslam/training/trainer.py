@@ -722,7 +722,7 @@ def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: boo
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m cnnslam.training.trainer CONFIG` (also under torchrun), until the CLI has it."""
+    """`python -m cnnslam.training.trainer CONFIG` (as `cnnslam train`), for `torchrun -m`."""
     import argparse
     import json
 
