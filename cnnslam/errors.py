@@ -36,3 +36,7 @@ class CheckpointError(InputError):
 
 class SimulationError(InputError):
     """A simulator option (world, sensor, IMU grade, trajectory) is invalid."""
+
+
+class DisplayError(CnnSlamError):
+    """No display to open a viewer window on."""
