@@ -33,26 +33,101 @@ ImuTopic = Annotated[str | None, typer.Option(help="Imu topic (default: the only
 GtTopic = Annotated[str | None, typer.Option(help="Ground-truth topic (PoseStamped/Odometry).")]
 
 
-class _TqdmProgress:
-    """A progress(n_done, n_total) callback drawing a tqdm bar."""
+class _Progress:
+    """A progress(n_done, n_total) callback: a tqdm bar on a terminal, otherwise one plain line
+    every 10 % (a bar written to a file or pipe is hundreds of carriage-return updates on one
+    line). Nothing is drawn before the first call, so a bar's clock starts with its own work and
+    an error before it leaves no empty bar."""
 
-    def __init__(self, desc: str, unit: str = "scan"):
-        from tqdm import tqdm
+    STEP_PCT = 10
+    STEP_WITHOUT_TOTAL = 100  # units between lines when the total is unknown
 
-        self._bar = tqdm(desc=desc, unit=unit, dynamic_ncols=True, leave=True)
+    def __init__(self, desc: str, unit: str = "scan", stream=None):
+        self.desc, self.unit = desc, unit
+        self._stream = stream if stream is not None else sys.stderr
+        self._tty = self._stream.isatty()
+        self._bar = None
+        self._finished = False
+        self._next = None  # the next count (or percentage) that gets a plain line
 
     def __call__(self, n_done: int, n_total: int | None = None) -> None:
+        if self._tty:
+            self._draw(n_done, n_total)
+        else:
+            self._line(n_done, n_total)
+
+    def _draw(self, n_done: int, n_total: int | None) -> None:
+        if self._finished:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(
+                desc=self.desc,
+                unit=self.unit,
+                total=n_total,
+                file=self._stream,
+                dynamic_ncols=True,
+                leave=True,
+            )
         if n_total is not None and self._bar.total != n_total:
             self._bar.total = n_total
         self._bar.n = n_done
         self._bar.refresh()
+        if n_total is not None and n_done >= n_total:
+            # Closed at once: the demo's map bar starts below a finished simulate bar.
+            self._bar.close()
+            self._finished = True
+
+    def _line(self, n_done: int, n_total: int | None) -> None:
+        if n_total:
+            pct = 100.0 * n_done / n_total
+            if self._next is None or pct >= self._next or n_done >= n_total:
+                self._next = (int(pct) // self.STEP_PCT + 1) * self.STEP_PCT
+                self._print(f"{self.desc}: {n_done}/{n_total} {self.unit}s ({pct:.0f} %)")
+        elif self._next is None or n_done >= self._next:
+            self._next = (n_done // self.STEP_WITHOUT_TOTAL + 1) * self.STEP_WITHOUT_TOTAL
+            self._print(f"{self.desc}: {n_done} {self.unit}s")
+
+    def _print(self, line: str) -> None:
+        self._stream.write(line + "\n")
+        self._stream.flush()
 
     def close(self) -> None:
-        self._bar.close()
+        if self._bar is not None and not self._finished:
+            self._bar.close()
+            self._finished = True
 
 
-def _progress(desc: str, unit: str = "scan") -> _TqdmProgress:
-    return _TqdmProgress(desc, unit)
+def _progress(desc: str, unit: str = "scan") -> _Progress:
+    return _Progress(desc, unit)
+
+
+def _check_folder_output(path: Path) -> None:
+    """OUTPUT is a folder to write into: it, and every part of its path that exists, must be
+    a folder (a file there would end in a FileExistsError deep inside the job)."""
+    from cnnslam.errors import InputError
+
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                what = "is a file" if p == path else f"has a file on its path ({p})"
+                raise InputError(f"{path}: expected a results folder, but it {what}")
+            return
+
+
+def _check_file_output(path: Path) -> None:
+    """OUTPUT is a file to write: not a folder, and every part of its path that exists a
+    folder."""
+    from cnnslam.errors import InputError
+
+    if path.is_dir():
+        raise InputError(f"{path}: expected a file to write, found a folder")
+    for p in path.parents:
+        if p.exists():
+            if not p.is_dir():
+                raise InputError(f"{path}: expected a file in a folder, but {p} is a file")
+            return
 
 
 @app.command()
@@ -94,6 +169,7 @@ def simulate(
     """Write a simulated LiDAR + IMU log with ground truth (LOG.gt_kitti.txt beside it)."""
     from cnnslam.simulation import simulate_log
 
+    _check_file_output(output)
     if seconds is None and trajectory is None:
         seconds = 10.0
     bar = _progress("simulate")
@@ -153,6 +229,7 @@ def dataset(
             enc = Encoder(rings, encoded)
         except ValueError as e:
             raise ConfigError(f"--encoded/--rings: {e}") from None
+    _check_folder_output(output)
     bar = _progress("dataset", unit="seq")
     try:
         build_dataset(config, output, progress=bar, encoder=enc, shard=(i, n), half=half)
@@ -170,6 +247,7 @@ def convert_kitti(
     """Convert a KITTI sequence into an MCAP log (PointCloud2 with ring, Imu, ground truth)."""
     from cnnslam.io.convert import convert_kitti as run_convert
 
+    _check_file_output(output)
     bar = _progress("convert")
     try:
         run_convert(seq_dir, output, poses_path=poses, progress=bar)
@@ -224,6 +302,7 @@ def map_(
             overrides["input"][key] = value
     if model is not None:
         overrides["model"]["checkpoint"] = str(model)
+    _check_folder_output(output)
     cfg = load_config(config, overrides)
     bar = _progress("map")
     try:
@@ -238,6 +317,9 @@ def eval_(
     est: Annotated[Path, typer.Argument(help="Estimated poses (KITTI format).")],
     gt: Annotated[Path, typer.Argument(help="Ground-truth poses (KITTI format).")],
     json: Annotated[Path | None, typer.Option("--json", help="Write the figures as JSON.")] = None,
+    markdown: Annotated[
+        Path | None, typer.Option("--markdown", help="Write the figures as a markdown table.")
+    ] = None,
     plots: Annotated[Path | None, typer.Option(help="Folder for PNG plots.")] = None,
     frame: Annotated[
         str, typer.Option(help="camera (KITTI files) | lidar (cnnslam/simulator)")
@@ -250,8 +332,20 @@ def eval_(
     """Score a trajectory: official KITTI t_err/r_err, ATE and RPE."""
     from cnnslam.evaluation import evaluate
 
+    if plots is not None:
+        _check_folder_output(plots)
+    for path in (json, markdown):
+        if path is not None:
+            _check_file_output(path)
     result = evaluate(
-        est, gt, frame=frame, calib=calib, align=align, json_path=json, plots_dir=plots
+        est,
+        gt,
+        frame=frame,
+        calib=calib,
+        align=align,
+        json_path=json,
+        plots_dir=plots,
+        md_path=markdown,
     )
     typer.echo(result.format())
 
@@ -263,15 +357,33 @@ def demo(
     ),
     seconds: Annotated[float, typer.Option(help="Length of the simulated drive.")] = 12.0,
 ) -> None:
-    """The main job on the embedded default: simulate a short log, map it with the shipped model."""
-    from cnnslam.pipeline import run_demo
+    """The main job on the embedded default: simulate a short log, map it with the shipped model.
 
-    bar = _progress("demo")
+    The log is simulated again only when --seconds (or another demo setting) differs from the
+    one the log in OUTPUT was made with; otherwise it is reused."""
+    from cnnslam.demo import run_demo
+
+    _check_folder_output(output)
+    # One bar each: the map bar's clock must not include the simulation.
+    simulate_bar, map_bar = _progress("simulate"), _progress("map")
     try:
-        summary = run_demo(output, seconds=seconds, progress=bar)
+        summary = run_demo(
+            output, seconds=seconds, simulate_progress=simulate_bar, map_progress=map_bar
+        )
     finally:
-        bar.close()
+        simulate_bar.close()
+        map_bar.close()
     typer.echo(summary.format())
+
+
+@app.command()
+def view(
+    results: Annotated[Path, typer.Argument(help="Results folder of `cnnslam map`.")],
+) -> None:
+    """Show the map (map.ply) and the trajectory (poses_kitti.txt) in Open3D's viewer."""
+    from cnnslam.visualization import show_results
+
+    show_results(results)
 
 
 @app.command("dump-config")

@@ -250,7 +250,7 @@ def test_shipped_rotation_model_reads_the_turn_of_a_simulated_drive(yaw_deg):
 
 
 def test_demo_runs_end_to_end(tmp_path):
-    from cnnslam.pipeline import run_demo
+    from cnnslam.demo import run_demo
 
     summary = run_demo(tmp_path, seconds=3.0)
     assert summary.scans == 30 and summary.rotation_source == {"imu": 29}
