@@ -3,6 +3,7 @@
 
     .venv/bin/python tools/benchmark.py            # full: every scan of the test sequences
     .venv/bin/python tools/benchmark.py --quick    # a few minutes: the first scans of each
+    .venv/bin/python tools/benchmark.py --rewrite-report   # REPORT.md again from report.json
 
 Writes benchmarks/REPORT.md, benchmarks/report.json (every figure) and benchmarks/*.png
 (trajectories, top view in the LiDAR frame). The paper's figures are on real KITTI; ours are on
@@ -53,10 +54,45 @@ TABLE1_N = (1, 2, 3, 5, 7)
 QUICK_SCANS = 150  # the KITTI metric needs >= 100 m of path; 60 scans of 08 are ~21 m
 THREADS = 2
 
-# Paper (Velas et al. 2018), real KITTI. Table I, CPU column: forward ms per frame for N.
-PAPER_TABLE1_CPU_MS = {1: 65, 2: 194, 3: 393, 5: 987, 7: 1873}
-# Table I, CNN-t t_err (%) with ground-truth rotations: only the value we can quote reliably.
-PAPER_TABLE1_T_ERR_PCT = {5: 1.02}
+# The paper's figures (Velas et al. 2018, real KITTI), from the `tabular` blocks of its LaTeX
+# source (../shared/paper/): its errors are fractions there (0.0102), percentages here (1.02).
+# They live here, not in report.json, so a report rewritten from an older report.json has them.
+PAPER_TABLE1 = {  # N: KITTI error % of CNN-t, CNN-R, CNN-Rt; forward s/frame on GPU and CPU
+    1: {"cnn_t_pct": 1.84, "cnn_r_pct": 37.94, "cnn_rt_pct": 38.27, "gpu_ms": 4, "cpu_ms": 65},
+    2: {"cnn_t_pct": 1.29, "cnn_r_pct": 27.52, "cnn_rt_pct": 27.64, "gpu_ms": 13, "cpu_ms": 194},
+    3: {"cnn_t_pct": 1.11, "cnn_r_pct": 26.15, "cnn_rt_pct": 26.17, "gpu_ms": 26, "cpu_ms": 393},
+    5: {"cnn_t_pct": 1.03, "cnn_r_pct": 26.46, "cnn_rt_pct": 26.56, "gpu_ms": 67, "cpu_ms": 987},
+    7: {"cnn_t_pct": 1.30, "cnn_r_pct": 25.34, "cnn_rt_pct": 25.46, "gpu_ms": 125, "cpu_ms": 1873},
+}
+PAPER_TABLE2_ERR_PCT = {  # window W of the rotation classifier: KITTI odometry error %
+    "1": 3.573, "3": 3.433, "5": 3.504, "7": 3.629, "9": 3.704, "11": 3.712, "13": 3.719,
+    "all": 3.719,
+}  # fmt: skip
+# Table III, KITTI error % per test sequence and the test average; "t": translation only (the
+# rotation from ground truth), "6dof": rotation and translation estimated.
+PAPER_TABLE3_COLUMNS = {
+    "loam_full_t": "LOAM-full, translation only",
+    "loam_online_t": "LOAM-online, translation only",
+    "cnn_regression_t": "CNN-regression, translation only",
+    "loam_full_6dof": "LOAM-full, rotation and translation",
+    "loam_online_6dof": "LOAM-online, rotation and translation",
+    "cnn_regression_6dof": "CNN-regression, rotation and translation",
+    "cnn_classification_6dof": "CNN-classification, rotation and translation",
+}
+PAPER_TABLE3 = {
+    "08": (1.07, 1.45, 0.96, 2.39, 3.49, 27.16, 2.89),
+    "09": (3.68, 3.80, 0.98, 3.22, 4.30, 23.73, 4.94),
+    "10": (2.13, 1.96, 1.28, 2.95, 3.99, 28.23, 3.27),
+    "test average": (1.86, 2.08, 1.02, 2.68, 3.76, 26.55, 3.43),
+}
+# Our Table III rows that repeat one of the paper's columns.
+PAPER_COLUMN_OF_ROW = {
+    "a": "cnn_regression_t",
+    "c": "cnn_regression_6dof",
+    "f": "cnn_classification_6dof",
+}
+# The paper's LOAM columns, shown as rows of their own below ours.
+PAPER_ONLY_ROWS = ("loam_full_t", "loam_online_t", "loam_full_6dof", "loam_online_6dof")
 NOT_TRAINED = "not trained in this budget"
 
 ROWS = {
@@ -67,6 +103,19 @@ ROWS = {
     "e": "small_gicp frame-to-frame GICP",
     "f": "classifier rotation (W = 3) + CNN-t translation (no IMU)",
 }
+
+
+def paper_figures() -> dict:
+    """The paper's Tables I-III (real KITTI, errors in %), for report.json."""
+    return {
+        "source": "Velas et al. 2018, Tables I-III (real KITTI); errors in %",
+        "table1": {str(n): row for n, row in PAPER_TABLE1.items()},
+        "table2_odometry_err_pct": dict(PAPER_TABLE2_ERR_PCT),
+        "table3_err_pct": {
+            seq: dict(zip(PAPER_TABLE3_COLUMNS, row, strict=True))
+            for seq, row in PAPER_TABLE3.items()
+        },
+    }
 
 
 def row_f_method(classifier_axes) -> str:
@@ -209,9 +258,12 @@ def score_rotation_checkpoint(
     r_model = RotationModel.load(path, threads=THREADS, mirror=mirror)
     require_n(f"--checkpoints-{r_model.net.config.kind.lower()}", N, path, r_model)
     runs = [cnn_r_gt_translation(logs[s], r_model, gts[s], cache_dir) for s in logs]
+    pooled = kitti_pooled([k for k, _, _ in runs])
     return {
         "checkpoint": str(path),
-        "r_err_deg_100m": _finite(kitti_pooled([k for k, _, _ in runs]).r_err_deg_100m),
+        # KITTI t_err of the rotations with true translations: what the paper's CNN-R reports
+        "rotation_t_err_pct": _finite(pooled.t_err_pct),
+        "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
         "frame_angle_err_deg": float(np.mean(np.concatenate([a for _, a, _ in runs]))),
     }
 
@@ -372,6 +424,7 @@ def run_benchmark(args) -> dict:
         "table1": {},
         "table2": None,
         "table3": {},
+        "paper": paper_figures(),
     }
     if args.rotation_model:
         report["models"]["rotation"] = checkpoint_budget(args.rotation_model)
@@ -404,8 +457,7 @@ def run_benchmark(args) -> dict:
         )
 
     for N in TABLE1_N:
-        row = {**times[N], "paper_cpu_ms": PAPER_TABLE1_CPU_MS[N]}
-        row["paper_t_err_pct"] = PAPER_TABLE1_T_ERR_PCT.get(N)
+        row = dict(times[N])
         if N in checkpoints:
             model = (
                 t_model
@@ -566,6 +618,16 @@ def _f(x, spec: str = ".2f") -> str:
     return format(x, spec) if np.isfinite(x) else "n/a"
 
 
+def _paper(x, spec: str = ".2f") -> str:
+    """A figure of the paper, or a dash where it has none."""
+    return "—" if x is None else format(x, spec)
+
+
+def _ours(entry: dict, key: str) -> str:
+    """One of our figures in a Table I cell, or a dash where the network was not given."""
+    return _f(entry.get(key), ".2f") if entry else "—"
+
+
 def markdown(r: dict) -> str:
     m = r["machine"]
     seqs = r["sequences"]
@@ -622,96 +684,134 @@ def markdown(r: dict) -> str:
         "",
         "## Table I: number of previous frames N",
         "",
-        "Forward time per frame of CNN-t on the CPU (our figures: "
-        f"{m['threads']} threads, 64 x 360 input, random weights in the evaluated CNN-t's "
-        "architecture at every N; *naive* runs every pair through "
-        "the whole network, *streaming* caches each frame's first layer as the pipeline does). "
-        "t_err: CNN-t with ground-truth rotations on the test sequences, pooled KITTI metric. "
-        "CNN-R: its rotations with ground-truth translations, pooled r_err (deg/100m). CNN-Rt: "
-        "one network for both, each output scored with the other motion from ground truth.",
+        "Errors, pooled KITTI metric on the test sequences. Ours: CNN-t with ground-truth "
+        "rotations; CNN-R its rotations with ground-truth translations (t_err and r_err); CNN-Rt "
+        "one network for both, each output scored with the other motion from ground truth. The "
+        "paper's: the KITTI error of each network, the motion it does not estimate taken from "
+        "ground truth (CNN-Rt: both estimated).",
         "",
-        "| N | paper (real KITTI) CPU ms | ours (simulated) naive ms | ours streaming ms "
-        "| paper (real KITTI) t_err % | ours CNN-t t_err % | ours CNN-R r_err "
-        "| ours CNN-Rt t_err % | ours CNN-Rt r_err |",
+        "| N | paper (real KITTI) CNN-t % | ours (simulated) CNN-t t_err % "
+        "| paper (real KITTI) CNN-R % | ours CNN-R t_err % | ours CNN-R r_err deg/100m "
+        "| paper (real KITTI) CNN-Rt % | ours CNN-Rt t_err % | ours CNN-Rt r_err deg/100m |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for N, row in r["table1"].items():
-        paper_t = _f(row["paper_t_err_pct"]) if row["paper_t_err_pct"] is not None else "—"
+        paper = PAPER_TABLE1.get(int(N), {})
         ours_t = row["t_err_pct"] if isinstance(row["t_err_pct"], str) else _f(row["t_err_pct"])
-        cnn_r = _f(row["R"]["r_err_deg_100m"]) if "R" in row else "—"
+        cnn_r = row.get("R", {})
         rt = row.get("Rt", {})
-        rt_t = _f(rt["t_err_pct"]) if rt else "—"
-        rt_r = _f(rt["r_err_deg_100m"]) if rt else "—"
         L.append(
-            f"| {N} | {row['paper_cpu_ms']} | {row['naive_ms']:.1f} | {row['streaming_ms']:.1f} "
-            f"| {paper_t} | {ours_t} | {cnn_r} | {rt_t} | {rt_r} |"
+            f"| {N} | {_paper(paper.get('cnn_t_pct'))} | {ours_t} "
+            f"| {_paper(paper.get('cnn_r_pct'))} | {_ours(cnn_r, 'rotation_t_err_pct')} "
+            f"| {_ours(cnn_r, 'r_err_deg_100m')} "
+            f"| {_paper(paper.get('cnn_rt_pct'))} | {_ours(rt, 't_err_pct')} "
+            f"| {_ours(rt, 'r_err_deg_100m')} |"
         )
     L += [
         "",
-        "Paper t_err is quoted only where we can state it reliably (N = 5: 1.02 %); the other "
-        "cells are left empty rather than guessed. Our t_err exists only for the N that have a "
-        "trained checkpoint (`--checkpoints N=PATH`, `--checkpoints-r`, `--checkpoints-rt`).",
+        "Forward time per frame of CNN-t: the paper's on its GPU and CPU; ours on the CPU "
+        f"({m['threads']} threads, 64 x 360 input, random weights in the evaluated CNN-t's "
+        "architecture at every N; *naive* runs every pair through the whole network, "
+        "*streaming* caches each frame's first layer as the pipeline does).",
+        "",
+        "| N | paper (real KITTI) GPU ms | paper (real KITTI) CPU ms | ours CPU naive ms "
+        "| ours CPU streaming ms |",
+        "|---|---|---|---|---|",
+    ]
+    for N, row in r["table1"].items():
+        paper = PAPER_TABLE1.get(int(N), {})
+        L.append(
+            f"| {N} | {_paper(paper.get('gpu_ms'), 'd')} | {_paper(paper.get('cpu_ms'), 'd')} "
+            f"| {row['naive_ms']:.1f} | {row['streaming_ms']:.1f} |"
+        )
+    L += [
+        "",
+        "Our errors exist only for the N that have a trained checkpoint (`--checkpoints N=PATH`, "
+        "`--checkpoints-r`, `--checkpoints-rt`).",
         "",
         "## Table II: window W of the rotation classifier",
         "",
     ]
-    if r["table2"]:
+    ours2 = r["table2"] or {}
+    if ours2:
         L += [
-            "Classifier rotations composed with ground-truth translations (ours, simulated); "
+            "Ours: classifier rotations composed with ground-truth translations (simulated); "
             "axes without a classifier checkpoint contribute no rotation (angle 0). Classifiers: "
             + ", ".join(f"`{c}`" for c in r.get("classifiers", [])),
             "",
             "Mean errors a frame, deg: the whole angle, and roll, pitch and yaw apart.",
-            "",
-            "| W | r_err deg/100m | t_err % | angle | roll | pitch | yaw | ms/frame |",
-            "|---|---|---|---|---|---|---|---|",
         ]
-        for W, row in r["table2"].items():
-            axes = " | ".join(
-                _f(row.get(f"mean_frame_{n}_err_deg"), ".3f") for n in AXIS_NAMES.values()
-            )
-            L.append(
-                f"| {W} | {_f(row['r_err_deg_100m'], '.3f')} | {_f(row['t_err_pct'])} "
-                f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} | {axes} "
-                f"| {row['ms_per_frame']:.1f} |"
-            )
     else:
         L.append(
-            "The rotation classifier (Sec. III-C) was not trained in this budget: no Table II."
+            "The rotation classifier (Sec. III-C) was not trained in this budget: the paper's "
+            "column only."
         )
     L += [
         "",
-        "## Table III: odometry on the test sequences (ours, simulated)",
+        "| W | paper (real KITTI) odometry error % | ours t_err % | ours r_err deg/100m "
+        "| ours angle | roll | pitch | yaw | ours ms/frame |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    windows = sorted(
+        {*ours2, *PAPER_TABLE2_ERR_PCT},
+        key=lambda w: (not w.isdigit(), int(w) if w.isdigit() else 0),
+    )
+    for W in windows:
+        paper = _paper(PAPER_TABLE2_ERR_PCT.get(W), ".3f")
+        row = ours2.get(W)
+        if row is None:
+            L.append(f"| {W} | {paper} | — | — | — | — | — | — | — |")
+            continue
+        axes = " | ".join(
+            _f(row.get(f"mean_frame_{n}_err_deg"), ".3f") for n in AXIS_NAMES.values()
+        )
+        L.append(
+            f"| {W} | {paper} | {_f(row['t_err_pct'])} | {_f(row['r_err_deg_100m'], '.3f')} "
+            f"| {_f(row['mean_frame_angle_err_deg'], '.3f')} | {axes} "
+            f"| {row['ms_per_frame']:.1f} |"
+        )
+    L += [
         "",
-        "All rows measured in this run on the same scans. t_err % and r_err deg/100m: official "
-        "KITTI metric (LiDAR frame); ATE: RMSE after SE(3) alignment; pooled t_err/r_err: the mean "
-        "over all segments of all sequences (devkit), pooled ATE: RMSE over all poses. scans/s: "
-        "see the timing note under the table. The paper's Table III figures (real KITTI) are not "
-        "reproduced here: see the paper.",
+        "## Table III: odometry on the test sequences",
+        "",
+        "Ours: all rows measured in this run on the same scans. t_err % and r_err deg/100m: "
+        "official KITTI metric (LiDAR frame); ATE: RMSE after SE(3) alignment; pooled "
+        "t_err/r_err: the mean over all segments of all sequences (devkit), pooled ATE: RMSE over "
+        "all poses. scans/s: see the timing note under the tables. The paper's column: its Table "
+        "III error (%) of the same method on the real KITTI sequence (the test average under "
+        "pooled), and its LOAM figures as rows of their own.",
         "",
     ]
     notes = []
     for c in [*seqs, "pooled"]:
         title = "pooled over " + ", ".join(seqs) if c == "pooled" else f"sequence {c}"
+        paper = PAPER_TABLE3.get("test average" if c == "pooled" else c)
         L += [
             f"### {title}",
             "",
-            "| method | t_err % | r_err deg/100m | ATE RMSE m (SE(3)) | scans/s |",
-            "|---|---|---|---|---|",
+            "| method | ours (simulated) t_err % | paper (real KITTI) t_err % "
+            "| ours r_err deg/100m | ours ATE RMSE m (SE(3)) | ours scans/s |",
+            "|---|---|---|---|---|---|",
         ]
         for key, e in r["table3"].items():
+            col = PAPER_COLUMN_OF_ROW.get(key)
+            paper_t = _paper(paper[list(PAPER_TABLE3_COLUMNS).index(col)]) if paper and col else "—"
             if not e["available"]:
                 why = {"c": "no rotation model given", "f": "no classifier given"}.get(
                     key, "peers skipped"
                 )
-                L.append(f"| ({key}) {e['method']} | not run ({why}) | | | |")
+                L.append(f"| ({key}) {e['method']} | not run ({why}) | {paper_t} | | | |")
                 continue
             q = e["pooled"] if c == "pooled" else e["per_sequence"][c]
             L.append(
-                f"| ({key}) {e['method']} | {_f(q['t_err_pct'])} | "
+                f"| ({key}) {e['method']} | {_f(q['t_err_pct'])} | {paper_t} | "
                 f"{_f(q['r_err_deg_100m'], '.3f')} | {_f(q['ate_rmse_m'], '.3f')} | "
                 f"{_f(q['scans_per_s'], '.1f')} |"
             )
+        if paper:
+            for col in PAPER_ONLY_ROWS:
+                value = _paper(paper[list(PAPER_TABLE3_COLUMNS).index(col)])
+                L.append(f"| paper: {PAPER_TABLE3_COLUMNS[col]} | — | {value} | — | — | — |")
         L.append("")
     for key, e in r["table3"].items():
         if e["available"]:
@@ -818,8 +918,23 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=None, help="timed runs per Table I figure")
     ap.add_argument("--no-peers", action="store_true", help="skip KISS-ICP and small_gicp")
     ap.add_argument("--out", default=str(ROOT / "benchmarks"))
+    ap.add_argument(
+        "--rewrite-report",
+        action="store_true",
+        help="write REPORT.md again from the report.json in --out, measuring nothing",
+    )
     args = ap.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+    if args.rewrite_report:
+        out = Path(args.out)
+        report = json.loads((out / "report.json").read_text())
+        report["paper"] = paper_figures()
+        for row in report["table1"].values():  # older reports kept a few paper cells here
+            row.pop("paper_cpu_ms", None)
+            row.pop("paper_t_err_pct", None)
+        write_report(report, out)
+        print(f"rewrote {out / 'REPORT.md'} and report.json from {out / 'report.json'}")
+        return
     if args.max_scans is None and args.quick:
         args.max_scans = QUICK_SCANS
     if args.repeats is None:
