@@ -66,6 +66,7 @@ class _Progress:
                 desc=self.desc,
                 unit=self.unit,
                 total=n_total,
+                initial=n_done,  # the rate from the steps after this one, not from 0 s
                 file=self._stream,
                 dynamic_ncols=True,
                 leave=True,
