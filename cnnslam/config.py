@@ -93,6 +93,11 @@ class RegistrationConfig(_Section):
     information_scale: float = _opt(
         1.0, "the registration Hessian times this is the factor's information"
     )
+    degeneracy_ratio: float = _opt(
+        0.02,
+        "translation directions whose information is below this fraction of the strongest "
+        "are left to the CNN and IMU (a tunnel's axis)",
+    )
     threads: int = _opt(2, "OpenMP threads of small_gicp")
 
 

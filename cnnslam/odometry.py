@@ -71,6 +71,7 @@ class Odometry:
         self.pose = np.eye(4)
         self.stamps_ns: list[int] = []
         self.registered = 0  # steps whose registration entered the graph
+        self.degenerate = 0  # of those, steps where the geometry left a direction open
         self._motion = np.eye(4)  # the last step's motion, for constant velocity
         self._steps: deque[np.ndarray] = deque(maxlen=refiner.n_previous if refiner else 1)
         self._g_world = np.array([0.0, 0.0, -1.0])
@@ -117,6 +118,7 @@ class Odometry:
             if registered is not None:
                 self.graph.add_relative(i - 1, i, measured, registered.information)
                 self.registered += 1
+                self.degenerate += registered.degenerate > 0
             self._add_imu_factors(i, scan.stamp_ns, motion[:3, 3] / dt_s)
         if self.registration is not None:
             with self.timer("register"):
@@ -362,5 +364,6 @@ def registration(cfg):
         max_jump_m=cfg.max_jump_m,
         max_jump_deg=cfg.max_jump_deg,
         information_scale=cfg.information_scale,
+        degeneracy_ratio=cfg.degeneracy_ratio,
         num_threads=cfg.threads,
     )

@@ -43,6 +43,7 @@ class MapSummary:
     translation_source: str = "CNN-t"
     rotation_source: dict = field(default_factory=dict)
     registered: int | None = None  # steps whose registration was accepted (None: off)
+    degenerate: int = 0  # registered steps along whose weak direction the CNN and IMU held
     optimizer: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
     interrupted: bool = False
@@ -62,7 +63,10 @@ class MapSummary:
             f"{self.rings}",
         ]
         if self.registered is not None:
-            lines.append(f"registration accepted for {self.registered} of {self.scans - 1} steps")
+            lines.append(
+                f"registration accepted for {self.registered} of {self.scans - 1} steps"
+                + (f" ({self.degenerate} degenerate)" if self.degenerate else "")
+            )
         if self.evaluation:
             e = self.evaluation
             lines.append(
@@ -218,6 +222,7 @@ class Mapper:
         self.summary.rings = self.ring_filler.method
         if self.odometry.registration is not None:
             self.summary.registered = self.odometry.registered
+            self.summary.degenerate = self.odometry.degenerate
         self.summary.translation_source = (
             "CNN-t" if self.odometry.translation is not None else "constant velocity"
         )

@@ -21,6 +21,7 @@ class Registered:
     T: np.ndarray  # (4, 4) pose of the scan in the world (map) frame
     information: np.ndarray  # (6, 6) rotation then translation, right perturbation of T
     inliers: float  # fraction of the scan's points with a correspondence in the map
+    degenerate: int = 0  # translation directions the geometry does not fix (a tunnel's axis)
 
 
 class Registration:
@@ -46,6 +47,7 @@ class Registration:
         max_jump_m: float = 2.0,
         max_jump_deg: float = 5.0,
         information_scale: float = 1.0,
+        degeneracy_ratio: float = 0.02,
         num_threads: int = 2,
     ) -> None:
         import small_gicp
@@ -61,6 +63,7 @@ class Registration:
         self.max_jump_m = max_jump_m
         self.max_jump_rad = np.radians(max_jump_deg)
         self.information_scale = information_scale
+        self.degeneracy_ratio = degeneracy_ratio
         self.num_threads = num_threads
         self._map = small_gicp.GaussianVoxelMap(map_voxel_m)
         self._map.set_lru(horizon=map_horizon_scans, clear_cycle=10)
@@ -108,7 +111,8 @@ class Registration:
         if self.last_rejection is not None:
             return None
         H = np.asarray(res.H) * self.information_scale
-        return Registered(T=T, information=0.5 * (H + H.T), inliers=inliers)
+        information, degenerate = without_weak_directions(0.5 * (H + H.T), self.degeneracy_ratio)
+        return Registered(T=T, information=information, inliers=inliers, degenerate=degenerate)
 
     def update(self, T: np.ndarray) -> None:
         """Add the scan last given to register() to the map at its final pose T."""
@@ -117,3 +121,25 @@ class Registration:
         self._map.insert(self._cloud, np.asarray(T, dtype=np.float64))
         self._empty = False
         self._cloud = None
+
+
+def without_weak_directions(H: np.ndarray, ratio: float) -> tuple[np.ndarray, int]:
+    """The information H with the translation directions whose eigenvalue is below ratio times
+    the largest removed, and how many there were.
+
+    GICP's regularised covariances give every in-plane direction a floor of information, so
+    along a tunnel's axis H still reads a sigma of centimetres where the geometry says nothing
+    and the result is wherever the solver stopped. The eigenvalue ratio of the translation block
+    tells them apart (about 0.003 in a smooth tunnel, above 0.1 in a street); what is removed
+    is left to the CNN and the IMU (degeneracy-aware odometry as in Zhang, Kaess and Singh 2016).
+    """
+    w, V = np.linalg.eigh(H[3:, 3:])
+    weak = w < ratio * w.max()
+    if not weak.any():
+        return H, 0
+    P = np.eye(6)
+    P[3:, 3:] -= V[:, weak] @ V[:, weak].T
+    out = P @ H @ P
+    # A trace of information keeps the factor's noise model invertible: a sigma of metres.
+    out += np.eye(6) * 1e-6 * np.linalg.eigvalsh(H).max()
+    return 0.5 * (out + out.T), int(weak.sum())

@@ -68,6 +68,8 @@ class _Drive:
             raise SimulationError(
                 f"drive_style {drive_style!r} is for random drives, not a trajectory"
             )
+        if world == "tunnel" and trajectory is None and drive_style == "drive":
+            drive_style = "straight"  # a tunnel is straight: no bend to read the motion from
         period = model.period_s
         if trajectory is not None:
             traj = kitti_trajectory(trajectory, max_scans, start_scan)
@@ -108,7 +110,9 @@ class _Drive:
             raise SimulationError(f"convoy must be a whole number of cars >= 0, got {convoy!r}")
         if convoy and not moving_objects:
             raise SimulationError("convoy cars are moving objects: set moving_objects true")
-        traffic = Traffic(env, seed, convoy=int(convoy)) if moving_objects else None
+        # Nothing moves in the tunnel: a car there would give away the motion along its axis.
+        cars = moving_objects and world != "tunnel"
+        traffic = Traffic(env, seed, convoy=int(convoy)) if cars else None
         self.lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
         imu_rng = np.random.default_rng([seed, 2])
         self.imu = ImuSimulator(self.grade, IMU_RATE_HZ, T_lidar_imu, imu_rng)
@@ -143,8 +147,12 @@ def simulate_log(
     climb_mps: float = 0.0,
     convoy: int = 0,
     hill_grade: float = 0.0,
+    drop_every: int = 0,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
+
+    drop_every: every drop_every-th sweep is missing from the log (a driver that loses sweeps),
+    its ground truth too; 0 keeps all.
 
     start_scan: first pose of the trajectory file used; mount_tilt_deg: the sensor sits with a
     random roll and pitch of up to this many degrees (seeded); drive_style: the random drive's
@@ -159,6 +167,8 @@ def simulate_log(
         T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
         hill_grade,
     )  # fmt: skip
+    if drop_every < 0 or drop_every == 1:
+        raise SimulationError(f"drop_every must be 0 (none) or >= 2, got {drop_every}")
     model, grade, traj, imu = drive.model, drive.grade, drive.traj, drive.imu
     n_scans, period, stamps, T_gt = drive.n_scans, model.period_s, drive.stamps, drive.T_gt
     # Noise covariances per sample, so a reader can weight the IMU without knowing the grade.
@@ -174,8 +184,9 @@ def simulate_log(
     out_path = Path(out_path)
     n_points = 0
     imu_done = 0
+    kept = [k for k in range(n_scans) if not drop_every or k % drop_every != drop_every - 1]
     with McapWriter(out_path, compression="zstd") as w:
-        for k in range(n_scans):
+        for k in kept:
             # IMU up to this scan's stamp first, so a streaming reader sees time order.
             end = int(np.searchsorted(imu_stamps, stamps[k], side="right"))
             if end > imu_done:
@@ -198,11 +209,11 @@ def simulate_log(
             s = imu.sample(traj, t_imu[imu_done:], imu_stamps[imu_done:])
             w.write_imu(s.stamp_ns, s.gyro, s.accel, topic="/imu/data", frame_id="imu", cov=cov)
     gt_path = gt_path_for(out_path)
-    write_kitti_poses(gt_path, inv_pose(T_gt[0]) @ T_gt)
+    write_kitti_poses(gt_path, inv_pose(T_gt[0]) @ T_gt[kept])
     summary = {
         "path": str(out_path),
         "ground_truth": str(gt_path),
-        "scans": n_scans,
+        "scans": len(kept),
         "imu_samples": len(t_imu),
         "duration_s": float(n_scans * period),
         "points_per_scan": n_points / n_scans,
@@ -244,7 +255,7 @@ def simulate_encoded(
     the 2 MB point clouds is the slow part of a log; a training set of many short drives skips it.
     half stores the matrices as float16, half the disk (the trainer reads them as float32).
     """
-    from cnnslam.training.datasets import save_encoded  # imports torch: only when asked
+    from cnnslam.lidar.encoded_set import save_encoded
 
     drive = _Drive(
         world, sensor, "perfect", seconds, trajectory, seed, moving_objects, max_scans,

@@ -240,7 +240,7 @@ def _smooth_profile(
     return out
 
 
-DRIVE_STYLES = ("drive", "turns", "fast")
+DRIVE_STYLES = ("drive", "turns", "fast", "straight")
 
 
 def car_trajectory(
@@ -260,12 +260,14 @@ def car_trajectory(
     style "fast": main-road driving at 13-24 m/s (1.3-2.4 m a sweep), already moving and never
     stopping, speeding up and slowing down between targets. The cruising drive and the KITTI
     pieces hold few sweeps above 1.8 m, and the CNN-t read the demo's 16-19 m/s steps short.
+
+    style "straight": the cruising drive's speeds on a straight, level road (a tunnel).
     """
     if not seconds > 0:
         raise SimulationError(f"--seconds must be > 0, got {seconds}")
     if style not in DRIVE_STYLES:
         raise SimulationError(f"drive style must be one of {DRIVE_STYLES}, got {style!r}")
-    turns, fast = style == "turns", style == "fast"
+    turns, fast, straight = style == "turns", style == "fast", style == "straight"
     rng = np.random.default_rng(seed)
     dt = 0.01
     n = int(np.ceil((seconds + 1.0) / dt)) + 1
@@ -307,12 +309,14 @@ def car_trajectory(
     kappa = np.clip(
         kappa_raw, -3.0 / np.maximum(speed, 1.0) ** 2, 3.0 / np.maximum(speed, 1.0) ** 2
     )
+    if straight:
+        kappa = np.zeros(n)
     s = np.cumsum(speed) * dt
     yaw = np.cumsum(speed * kappa) * dt
     x, y = np.cumsum(speed * np.cos(yaw)) * dt, np.cumsum(speed * np.sin(yaw)) * dt
     # Gentle hills along the road: slopes up to ~4 %.
     lam = rng.uniform(150.0, 600.0, 3)
-    amp = rng.uniform(0.3, 1.0, 3) * 0.04 * lam / (2 * np.pi) / 3
+    amp = rng.uniform(0.3, 1.0, 3) * 0.04 * lam / (2 * np.pi) / 3 * (not straight)
     ph = rng.uniform(0, 2 * np.pi, 3)
     z = (amp[None] * np.sin(2 * np.pi * s[:, None] / lam[None] + ph[None])).sum(1)
     dz = (amp[None] * 2 * np.pi / lam[None] * np.cos(2 * np.pi * s[:, None] / lam[None] + ph)).sum(

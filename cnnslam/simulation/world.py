@@ -32,7 +32,9 @@ MATERIAL_ID = {name: k for k, name in enumerate(MATERIALS)}
 MATERIAL_DROPOUT = np.array([d for _, d in MATERIALS.values()], dtype=np.float32)
 
 # Road half width (m) to the curb or the shoulder edge, with the sensor driving on the centre line.
-ROAD_HALF_WIDTH_M = {"urban": 6.5, "highway": 9.0, "country": 3.5}
+ROAD_HALF_WIDTH_M = {"urban": 6.5, "highway": 9.0, "country": 3.5, "tunnel": 4.5}
+TUNNEL_WALL_M = 1.0  # the tunnel's walls stand this far beyond the road's edge
+TUNNEL_HEIGHT_M = 6.0  # ceiling above the road
 WORLDS = tuple(ROAD_HALF_WIDTH_M)
 
 
@@ -251,7 +253,7 @@ class World:
         trng = np.random.default_rng([self.seed, 7])
         self._noise_k = trng.normal(0, 1, (4, 2)) * (2 * np.pi / trng.uniform(80, 250, (4, 1)))
         self._noise_ph = trng.uniform(0, 2 * np.pi, 4)
-        self._noise_amp = {"urban": 0.0, "highway": 2.0, "country": 3.5}[kind]
+        self._noise_amp = {"urban": 0.0, "highway": 2.0, "country": 3.5, "tunnel": 0.0}[kind]
         # A station is a revisit when an earlier, far-back station lies within 4 m of it; objects
         # are only seeded on the first pass, so loops meet the same buildings again.
         self.first_pass = np.ones(len(self.st), bool)
@@ -269,6 +271,8 @@ class World:
     def _profile(self, d: np.ndarray) -> np.ndarray:
         """Height (m) above the road centre at lateral distance d from the path."""
         w = self.w_r
+        if self.kind == "tunnel":
+            return np.zeros_like(d)
         if self.kind == "urban":
             return np.where(d > w, 0.15, 0.0)  # sidewalk behind a 15 cm curb
         if self.kind == "highway":
@@ -332,7 +336,9 @@ class World:
         keep = dc < self.corridor
         F, dc = F[keep], dc[keep]
         road = dc < self.w_r
-        off = {"urban": "concrete", "highway": "grass", "country": "grass"}[self.kind]
+        off = {"urban": "concrete", "highway": "grass", "country": "grass", "tunnel": "concrete"}[
+            self.kind
+        ]
         for mask, mat in ((road, "asphalt"), (~road, off)):
             if mask.any():
                 refl = MATERIALS[mat][0] * np.random.default_rng(
@@ -362,6 +368,9 @@ class World:
     def _objects(self, b: _Builder, i: int, local: np.ndarray) -> None:
         rng = np.random.default_rng([self.seed, i])
         kind, w = self.kind, self.w_r
+        if kind == "tunnel":
+            self._tunnel(b, i)
+            return
         for side in (1, -1):
             if kind == "urban":
                 self._urban(b, rng, i, side, local, w)
@@ -373,6 +382,18 @@ class World:
             R, p = self._place(i, 1, 1.6 if kind != "highway" else 3.0)
             z = self.st[i, 2] + 0.01
             b.add(*box((-0.5, -0.07, -0.02), (0.5, 0.07, 0)), "marking", None, (R, np.r_[p, z]))
+
+    def _tunnel(self, b, i: int) -> None:
+        """Walls and ceiling with nothing on them, no lane paint: along its axis the geometry
+        holds no information, as in a long smooth road tunnel."""
+        R, p = self._place(i, 1, 0.0)
+        z = self.st[i, 2]
+        half = 0.6  # stations lie 1 m apart: the pieces overlap into one surface
+        side = self.w_r + TUNNEL_WALL_M
+        h = TUNNEL_HEIGHT_M
+        for y0 in (-side - 0.3, side):
+            b.add(*box((-half, y0, -0.1), (half, y0 + 0.3, h)), "concrete", None, (R, np.r_[p, z]))
+        b.add(*box((-half, -side, h), (half, side, h + 0.3)), "concrete", None, (R, np.r_[p, z]))
 
     def _put(self, b, R, p, local, verts_faces, mat, refl=None, sink=0.0):
         v, f = verts_faces
