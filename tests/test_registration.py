@@ -1,0 +1,258 @@
+# SPDX-License-Identifier: MIT
+"""Scan-to-map registration with known answers: a moved scene is found again, implausible
+results are rejected, and a corridor's blind axis is left to the CNN in fuse() and the graph."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cnnslam.geometry import inv_pose, make_pose, rotation_angle, so3_exp
+from cnnslam.graph import PoseGraph
+from cnnslam.odometry import fuse
+from cnnslam.registration import Registration, without_weak_directions
+
+CNN_X_M = 0.7  # the CNN's step along the corridor
+CNN_SIGMA_M = 0.02  # 2 cm, a confident CNN-t
+IMU_SIGMA_RAD = np.radians(0.1)
+# Where the scenes sit in the map: off the voxel grid, so walls never lie on voxel boundaries
+# (a wall exactly on one finds half of its voxels empty in VGICP's one-voxel lookup).
+PLACEMENT = make_pose(so3_exp([0.0, 0.0, 0.3]), [0.37, 0.41, 0.13])
+
+
+def _plane(origin, u, v, lu: float, lv: float, step: float = 0.2) -> np.ndarray:
+    a, b = np.meshgrid(np.arange(0.0, lu, step), np.arange(0.0, lv, step), indexing="ij")
+    return np.asarray(origin) + a.reshape(-1, 1) * np.asarray(u) + b.reshape(-1, 1) * np.asarray(v)
+
+
+def _box(lo, hi, step: float = 0.2) -> np.ndarray:
+    lo, d = np.asarray(lo, float), np.asarray(hi, float) - np.asarray(lo, float)
+    ex, ey, ez = np.eye(3)
+    return np.concatenate(
+        [
+            _plane(lo, ey, ez, d[1], d[2], step),
+            _plane(lo + ex * d[0], ey, ez, d[1], d[2], step),
+            _plane(lo, ex, ez, d[0], d[2], step),
+            _plane(lo + ey * d[1], ex, ez, d[0], d[2], step),
+            _plane(lo + ez * d[2], ex, ey, d[0], d[1], step),
+        ]
+    )
+
+
+def _pole(x: float, y: float, radius: float = 0.2, height: float = 5.0) -> np.ndarray:
+    a, z = np.meshgrid(np.linspace(0, 2 * np.pi, 16, endpoint=False), np.arange(0, height, 0.1))
+    return np.stack([x + radius * np.cos(a).ravel(), y + radius * np.sin(a).ravel(), z.ravel()], 1)
+
+
+def _place(P: np.ndarray, T: np.ndarray) -> np.ndarray:
+    return P @ T[:3, :3].T + T[:3, 3]
+
+
+def _street() -> np.ndarray:
+    """Ground, buildings and poles around the sensor (1.7 m above the ground): every direction
+    of the pose is fixed by the geometry. ~70k points."""
+    ground = _plane([-20, -20, 0], [1, 0, 0], [0, 1, 0], 40, 40, 0.25)
+    boxes = [
+        ([5, 6, 0], [15, 10, 5]),
+        ([-12, -14, 0], [-4, -8, 7]),
+        ([9, -12, 0], [14, -6, 4]),
+        ([-18, 5, 0], [-13, 12, 6]),
+        ([-3, 10, 0], [3, 14, 4]),
+    ]
+    poles = [(3, -4), (8, 3), (-6, 4), (-3, -5), (17, 0), (0, -12)]
+    parts = [ground] + [_box(lo, hi) for lo, hi in boxes] + [_pole(x, y) for x, y in poles]
+    return _place(np.concatenate(parts) - [0, 0, 1.7], PLACEMENT)
+
+
+def _corridor() -> np.ndarray:
+    """Two parallel walls 6.2 m apart, floor and ceiling, 80 m along x and nothing along it:
+    translation along x is unobservable."""
+    ex, ey, ez = np.eye(3)
+    x0, length = -40.13, 80.0
+    return np.concatenate(
+        [
+            _plane([x0, -3.07, -1.53], ex, ez, length, 3.8),
+            _plane([x0, 3.11, -1.53], ex, ez, length, 3.8),
+            _plane([x0, -3.07, -1.53], ex, ey, length, 6.18),
+            _plane([x0, -3.07, 2.27], ex, ey, length, 6.18),
+        ]
+    )
+
+
+def _seen_from(P: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """The map points P as a sensor at pose T sees them."""
+    return _place(P, inv_pose(T))
+
+
+def _mapped(P: np.ndarray, **kwargs) -> Registration:
+    """A Registration whose local map is the scene P, inserted at the identity."""
+    reg = Registration(**kwargs)
+    assert reg.register(P, np.eye(4)) is None and reg.last_rejection is None  # empty map
+    reg.update(np.eye(4))
+    return reg
+
+
+def _errors(T: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    E = inv_pose(truth) @ T
+    return float(np.linalg.norm(E[:3, 3])), float(np.degrees(rotation_angle(E[:3, :3])))
+
+
+# Known transform: 0.8 m forward, 0.3 m left, 2 deg yaw; the guess 0.2 m and 1 deg off it.
+TRUTH = make_pose(so3_exp([0.0, 0.0, np.radians(2.0)]), [0.8, 0.3, 0.0])
+GUESS = TRUTH @ make_pose(so3_exp([0.0, 0.0, np.radians(1.0)]), [0.15, -0.13, 0.02])
+
+
+@pytest.fixture(scope="module")
+def street() -> np.ndarray:
+    return _street()
+
+
+def test_moved_scene_is_found_again(street):
+    assert _errors(GUESS, TRUTH)[0] > 0.19 and _errors(GUESS, TRUTH)[1] > 0.99
+    reg = _mapped(street)
+    result = reg.register(_seen_from(street, TRUTH), GUESS)
+    assert result is not None, reg.last_rejection
+    dt, dr = _errors(result.T, TRUTH)
+    assert dt < 0.01 and dr < 0.05, (dt, dr)
+    assert result.inliers > 0.9 and result.degenerate == 0
+    assert result.information.shape == (6, 6)
+    np.testing.assert_allclose(result.information, result.information.T)
+    assert np.all(np.linalg.eigvalsh(result.information) > 0)
+    # update() adds the scan at its pose: the map now holds both, and the same scan still fits.
+    reg.update(result.T)
+    again = reg.register(_seen_from(street, TRUTH), result.T)
+    assert again is not None and _errors(again.T, TRUTH)[0] < 0.01
+
+
+def test_result_far_from_the_prediction_is_rejected(street):
+    scan = _seen_from(street, TRUTH)
+    # The registration converges to the truth, 0.2 m from the guess: beyond a 0.1 m jump.
+    reg = _mapped(street, max_jump_m=0.1)
+    assert reg.register(scan, GUESS) is None
+    assert reg.last_rejection == "far from the prediction (translation)"
+    # The same for rotation: the guess's translation exact, its yaw 1 deg off; 0.5 deg allowed.
+    reg = _mapped(street, max_jump_deg=0.5)
+    guess = TRUTH @ make_pose(so3_exp([0.0, 0.0, np.radians(1.0)]))
+    assert reg.register(scan, guess) is None
+    assert reg.last_rejection == "far from the prediction (rotation)"
+    # A later accepted registration clears the reason.
+    assert reg.register(scan, TRUTH) is not None and reg.last_rejection is None
+
+
+def test_scan_that_does_not_overlap_the_map_is_rejected(street):
+    reg = _mapped(street)
+    scan = _seen_from(street, TRUTH)
+    # Placed 300 m away (a wrong guess, or a map left behind): no point finds the map.
+    assert reg.register(scan, TRUTH @ make_pose(t=[300.0, 0.0, 0.0])) is None
+    assert reg.last_rejection == "few points matched the local map"
+    # Half of the street only: fewer points than min_inlier_fraction find the map.
+    reg = _mapped(street[street[:, 0] > PLACEMENT[0, 3]], min_inlier_fraction=0.7)
+    assert reg.register(scan, GUESS) is None
+    assert reg.last_rejection == "few points matched the local map"
+
+
+# -- a corridor: registration is blind along its axis ----------------------------------------
+
+CORRIDOR_TRUTH = make_pose(so3_exp([0.0, 0.0, np.radians(0.5)]), [CNN_X_M, 0.05, 0.02])
+# The registration starts 0.4 m ahead of the truth along the axis (constant velocity, say).
+CORRIDOR_GUESS = make_pose(t=[1.1, 0.0, 0.0])
+PREDICTION = make_pose(so3_exp([0.0, 0.0, np.radians(0.5)]), [CNN_X_M, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def corridor_result():
+    P = _corridor()
+    reg = _mapped(P)
+    result = reg.register(_seen_from(P, CORRIDOR_TRUTH), CORRIDOR_GUESS)
+    assert result is not None, reg.last_rejection
+    return result
+
+
+def _info_along(information: np.ndarray, direction: np.ndarray) -> float:
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    return float(d @ information[3:, 3:] @ d)
+
+
+def test_corridor_registration_reports_its_blind_axis(corridor_result):
+    r = corridor_result
+    assert r.degenerate >= 1 and r.inliers > 0.9
+    # y, z and the rotation are fixed by the walls, floor and ceiling
+    assert abs(r.T[1, 3] - 0.05) < 0.005 and abs(r.T[2, 3] - 0.02) < 0.005
+    assert np.degrees(rotation_angle(inv_pose(CORRIDOR_TRUTH)[:3, :3] @ r.T[:3, :3])) < 0.05
+    # The information is in the scan's frame (right perturbation): the axis there is R^T e_x.
+    R = r.T[:3, :3]
+    axis, side, up = (R.T @ e for e in np.eye(3))
+    along = _info_along(r.information, axis)
+    across = min(_info_along(r.information, side), _info_along(r.information, up))
+    # Negligible: a sigma along the axis at least 100 times the sigma across it.
+    assert along < 1e-4 * across, (along, across)
+    # ... and far below what a 2 cm CNN step carries, so that the CNN holds the axis.
+    assert along < 0.01 / CNN_SIGMA_M**2, along
+
+
+def test_fuse_takes_the_cnn_along_the_corridor_and_the_registration_across(corridor_result):
+    r = corridor_result
+    assert abs(r.T[0, 3] - CNN_X_M) > 0.05  # the registration's x is elsewhere
+    fused = fuse(
+        r.T, r.information, PREDICTION, np.eye(3) * IMU_SIGMA_RAD**2, np.eye(3) * CNN_SIGMA_M**2
+    )
+    assert abs(fused[0, 3] - CNN_X_M) < 0.001, fused[:3, 3]
+    np.testing.assert_allclose(fused[1:3, 3], r.T[1:3, 3], atol=0.001)
+    np.testing.assert_allclose(fused[:3, :3] @ fused[:3, :3].T, np.eye(3), atol=1e-9)
+
+
+def test_pose_graph_takes_the_cnn_along_the_corridor(corridor_result):
+    r = corridor_result
+    g = PoseGraph()
+    g.add_pose(0, np.eye(4))
+    g.add_pose(1, r.T)  # the registration as the initial guess: its x is 0.3 m off
+    g.add_translation(0, 1, PREDICTION[:3, 3], np.eye(3) * CNN_SIGMA_M**2)
+    g.add_rotation(0, 1, PREDICTION[:3, :3], np.eye(3) * IMU_SIGMA_RAD**2)
+    g.add_relative(0, 1, r.T, r.information)
+    g.optimize()
+    X = g.poses()[1]
+    assert abs(X[0, 3] - CNN_X_M) < 0.002, X[:3, 3]
+    np.testing.assert_allclose(X[1:3, 3], r.T[1:3, 3], atol=0.002)
+
+
+# -- without_weak_directions ----------------------------------------------------------------
+
+
+def _information(trans_eigs, rot_eigs=(2.3e6, 3.9e8, 7.1e8), seed=0):
+    """A 6x6 information with the given translation eigenvalues along random axes V and
+    rotation-translation coupling only through the strong axes. The defaults are the size of
+    the corridor's: the rotation's lever arm makes its block hundreds of times the translation's."""
+    rng = np.random.default_rng(seed)
+    V, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    H = np.zeros((6, 6))
+    H[:3, :3] = np.diag(rot_eigs)
+    H[3:, 3:] = V @ np.diag(trans_eigs) @ V.T
+    strong = V[:, 1:] @ V[:, 1:].T  # V's first axis is the weakest
+    H[:3, 3:] = rng.normal(size=(3, 3)) @ strong * 1e4
+    H[3:, :3] = H[:3, 3:].T
+    assert np.all(np.linalg.eigvalsh(H) > 0)
+    return H, V
+
+
+def test_weak_translation_direction_is_removed():
+    H, V = _information([3.3e3, 7.7e5, 1.3e6])  # 0.0043 of the largest: weak at ratio 0.02
+    out, count = without_weak_directions(H, 0.02)
+    assert count == 1
+    np.testing.assert_allclose(out, out.T)
+    assert np.all(np.linalg.eigvalsh(out) > 0)  # still a valid noise model
+    weak, kept = V[:, 0], V[:, 1:]
+    # Gone: its sigma at least 100 times the weakest kept direction's
+    assert _info_along(out, weak) < 1e-4 * 7.7e5, _info_along(out, weak)
+    # The rest as it was: the strong axes, the rotation block and their coupling
+    np.testing.assert_allclose(
+        kept.T @ out[3:, 3:] @ kept, kept.T @ H[3:, 3:] @ kept, rtol=1e-3, atol=1.0
+    )
+    np.testing.assert_allclose(np.diag(out[:3, :3]), np.diag(H[:3, :3]), rtol=1e-3)
+    np.testing.assert_allclose(out[:3, 3:] @ kept, H[:3, 3:] @ kept, rtol=1e-6)
+
+
+def test_well_conditioned_information_is_unchanged():
+    H, _ = _information([2.0e5, 7.7e5, 1.3e6])  # 0.15 of the largest, as in a street
+    out, count = without_weak_directions(H, 0.02)
+    assert count == 0
+    np.testing.assert_array_equal(out, H)
