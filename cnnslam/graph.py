@@ -29,6 +29,7 @@ log = logging.getLogger(__name__)
 
 WORLD_GRAVITY_DIR = (0.0, 0.0, -1.0)  # gravity points down the world z axis (REP-103, z up)
 VELOCITY_PRIOR_SIGMA_M_S = 2.0  # weak: the first velocity is only a guess from the poses
+STILL_VELOCITY_SIGMA_M_S = 0.02  # a log that starts standing still (the IMU says so)
 BIAS_PRIOR_SIGMAS = (0.1, 0.1, 0.1, 0.01, 0.01, 0.01)  # accel m/s^2, gyro rad/s at the start
 
 
@@ -153,15 +154,20 @@ class PoseGraph:
         i: int,
         j: int,
         pim: gtsam.PreintegratedImuMeasurements,
+        still: bool = False,
     ) -> None:
-        """Full-IMU mode: an ImuFactor between scans i and j with velocity V and bias B states."""
+        """Full-IMU mode: an ImuFactor between scans i and j with velocity V and bias B states.
+        still: the first of them starts at rest (its velocity prior is zero and tight)."""
         if not self._values.exists(V(i)):
             # The log may start moving: the first velocity comes from the pose guesses.
             Ti, Tj = self._guess(i), self._guess(j)
             v0 = (Tj[:3, 3] - Ti[:3, 3]) / max(pim.deltaTij(), 1e-6)
+            sigma = VELOCITY_PRIOR_SIGMA_M_S
+            if still:
+                v0, sigma = np.zeros(3), STILL_VELOCITY_SIGMA_M_S
             self._insert(V(i), v0)
             self._insert(B(i), gtsam.imuBias.ConstantBias())
-            vel_noise = gtsam.noiseModel.Isotropic.Sigma(3, VELOCITY_PRIOR_SIGMA_M_S)
+            vel_noise = gtsam.noiseModel.Isotropic.Sigma(3, sigma)
             self._add(gtsam.PriorFactorVector(V(i), v0, vel_noise))
             bias_noise = gtsam.noiseModel.Diagonal.Sigmas(np.array(BIAS_PRIOR_SIGMAS))
             self._add(gtsam.PriorFactorConstantBias(B(i), gtsam.imuBias.ConstantBias(), bias_noise))

@@ -181,7 +181,9 @@ class Odometry:
                         k, g, self.gravity_sigma_rad, g_dir_in_world=self._g_world
                     )
         if self.imu_preintegration and imu.between(t0, stamp_ns) is not None:
-            self.graph.add_imu_preintegrated(i - 1, i, imu.preintegrated(t0, stamp_ns))
+            # A gyro bias from the first second means the platform stood still then.
+            still = i == 1 and imu.bias is not None
+            self.graph.add_imu_preintegrated(i - 1, i, imu.preintegrated(t0, stamp_ns), still)
 
 
 def floored(cov: np.ndarray, floor_var: float) -> np.ndarray:

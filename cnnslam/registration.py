@@ -140,6 +140,7 @@ def without_weak_directions(H: np.ndarray, ratio: float) -> tuple[np.ndarray, in
     P = np.eye(6)
     P[3:, 3:] -= V[:, weak] @ V[:, weak].T
     out = P @ H @ P
-    # A trace of information keeps the factor's noise model invertible: a sigma of metres.
-    out += np.eye(6) * 1e-6 * np.linalg.eigvalsh(H).max()
+    # A trace of information keeps the factor's noise model invertible: along the removed
+    # directions a sigma a thousand times the strongest translation's.
+    out += np.eye(6) * 1e-6 * w.max()
     return 0.5 * (out + out.T), int(weak.sum())

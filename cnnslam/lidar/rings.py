@@ -89,8 +89,11 @@ def _kitti_order_fits(xyz: np.ndarray, ring: np.ndarray, num_rings: int) -> bool
     elevation, the elevations rising with the ring index."""
     far = np.hypot(xyz[:, 0], xyz[:, 1]) > 5.0
     elev, r = elevation_deg(xyz[far]), ring[far]
-    present = np.unique(r)
-    if len(present) < 0.75 * num_rings:  # a beam or two may see only sky
+    counts = np.bincount(r, minlength=num_rings)
+    # The lowest beams hit the ground nearer than 5 m and the top ones may see only sky: the
+    # beams with enough far points decide.
+    present = np.flatnonzero(counts >= 20)
+    if len(present) < 0.75 * num_rings:
         return False
     med = np.array([np.median(elev[r == k]) for k in present])
     spread = np.array(
