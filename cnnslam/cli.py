@@ -399,9 +399,11 @@ def dump_config() -> None:
 def main() -> None:
     """Console entry point: the one place where the package's errors become a message and exit 1."""
     from cnnslam.errors import CnnSlamError
+    from cnnslam.runtime import reuse_large_blocks
 
     logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
     logging.getLogger("numexpr").setLevel(logging.WARNING)
+    reuse_large_blocks()  # the one allocator policy of the process
     try:
         app(standalone_mode=False)
     except CnnSlamError as e:

@@ -1,4 +1,4 @@
-"""The allocator setting that keeps a CNN step's large blocks in the heap (nn/allocator.py)."""
+"""The allocator setting that keeps a CNN step's large blocks in the heap (cnnslam/runtime.py)."""
 
 import platform
 import subprocess
@@ -9,7 +9,7 @@ import pytest
 CHURN = """
 import resource, sys
 import numpy as np
-from cnnslam.nn.allocator import reuse_large_blocks
+from cnnslam.runtime import reuse_large_blocks
 if sys.argv[1] == "on":
     assert reuse_large_blocks() and reuse_large_blocks()  # once per process, then a no-op
 a = np.ones(64 << 17); del a  # 64 MiB, as a training step's activations

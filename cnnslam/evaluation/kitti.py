@@ -3,15 +3,12 @@
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from cnnslam.errors import TrajectoryError
-
-log = logging.getLogger(__name__)
 
 SEGMENT_LENGTHS_M = (100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 700.0, 800.0)
 STEP_FRAMES = 10  # devkit: a first frame every second at 10 Hz
@@ -151,8 +148,7 @@ def result_from_segments(
 ) -> KittiResult:
     """Means and tables of a set of segments (one sequence's, or pooled over sequences)."""
     segments = np.asarray(segments, dtype=np.float64).reshape(-1, 5)
-    if len(segments) == 0:
-        log.warning("no KITTI segment fits the trajectory (shorter than %g m)", min(lengths_m))
+    if len(segments) == 0:  # callers say so: the path is shorter than the shortest length
         t_err, r_err = float("nan"), float("nan")
     else:
         t_err = float(segments[:, SEG_T_ERR].mean() * 100.0)

@@ -73,7 +73,7 @@ def log_ground_truth(log_path: str | Path, n: int | None = None) -> np.ndarray:
     if gt_file.is_file():
         T = read_kitti_poses(gt_file)
     else:
-        from cnnslam.factories import ground_truth_at
+        from cnnslam.evaluation.summary import ground_truth_at
 
         reader = open_log(log_path)
         stamps = np.array([s.stamp_ns for s in reader], dtype=np.int64)

@@ -101,8 +101,10 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # torch raises many types on corrupt or truncated files
-        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise CheckpointError(f"{path}: not a readable checkpoint ({msg[:120]})") from None
+        raise CheckpointError(
+            f"{path}: not a cnnslam checkpoint (expected a .pt file written by `cnnslam train`; "
+            f"torch cannot read it: {type(e).__name__})"
+        ) from None
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not a cnnslam checkpoint (expected format {FORMAT})")
     try:

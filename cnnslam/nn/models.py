@@ -30,7 +30,6 @@ from cnnslam.lidar.encoding import (
     rotated_encodings,
     warp_older,
 )
-from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import load_network
 from cnnslam.nn.classification import Comparator, window_estimate
 from cnnslam.nn.regression import OUTPUTS, OdometryNet
@@ -52,7 +51,6 @@ class _RegressionModel:
             )
         if threads:
             torch.set_num_threads(threads)
-        reuse_large_blocks()
         self.net = net.eval()
         self.settings = EncoderSettings(**encoder)
         first = 3 if (kind == "Rt" and self._part == "R") else 0
@@ -207,7 +205,6 @@ class ClassifierRotationModel:
     ) -> None:
         if threads:
             torch.set_num_threads(threads)
-        reuse_large_blocks()  # the candidates' activations are large
         self.nets = {a: n.eval() for a, n in nets.items()}
         self.settings = EncoderSettings(**encoder)
         self._encoder = Encoder.from_settings(self.settings)

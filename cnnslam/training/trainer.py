@@ -33,11 +33,11 @@ from cnnslam.errors import ConfigError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoded_set import ENCODED_SUFFIX, encoded_settings
 from cnnslam.lidar.encoding import Encoder
-from cnnslam.nn.allocator import reuse_large_blocks
 from cnnslam.nn.checkpoint import build_network, load_checkpoint, load_weights, save_checkpoint
 from cnnslam.nn.classification import AXIS_NAMES, Comparator, window_estimate
 from cnnslam.nn.parts import gaussian_nll
 from cnnslam.nn.regression import OUTPUTS
+from cnnslam.runtime import reuse_large_blocks
 from cnnslam.training import distributed
 from cnnslam.training.datasets import (
     Clouds,

@@ -1,5 +1,8 @@
 # SPDX-License-Identifier: MIT
-"""Keep large freed blocks in the process heap (glibc) instead of returning them to the system.
+"""Process-wide settings, made once by the entry points (the CLI, the trainer under torchrun).
+
+The allocator: large freed blocks stay in the process heap (glibc) instead of going back to the
+system.
 
 A CNN step on the CPU allocates and frees activations of tens of MB. glibc serves blocks above
 its mmap threshold (at most 32 MB when it adapts it) with fresh mmaps, so every step faults in and
