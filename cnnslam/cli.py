@@ -149,7 +149,9 @@ def info(
 @app.command()
 def simulate(
     output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
-    world: Annotated[str, typer.Option(help="urban | highway | country")] = "urban",
+    world: Annotated[
+        str, typer.Option(help="urban | highway | country | tunnel (smooth, straight)")
+    ] = "urban",
     sensor: Annotated[
         str, typer.Option(help="hdl64e | vlp16 | vlp32c | os1-64 | os1-128")
     ] = "hdl64e",
@@ -164,6 +166,9 @@ def simulate(
     moving_objects: Annotated[bool, typer.Option(help="Other cars on the road.")] = True,
     convoy: Annotated[
         int, typer.Option(help="More cars that keep pace with the sensor (ahead, behind, beside).")
+    ] = 0,
+    drop_every: Annotated[
+        int, typer.Option(help="Every n-th sweep missing from the log (0: none).")
     ] = 0,
     seed: Annotated[int, typer.Option(help="Random seed: same seed, same bytes.")] = 0,
 ) -> None:
@@ -186,6 +191,7 @@ def simulate(
             moving_objects=moving_objects,
             max_scans=max_scans,
             convoy=convoy,
+            drop_every=drop_every,
             progress=bar,
         )
     finally:
@@ -259,7 +265,7 @@ def convert_kitti(
 
 @app.command()
 def train(
-    config: Annotated[Path, typer.Argument(help="Training YAML (see configs/train/).")],
+    config: Annotated[Path, typer.Argument(help="Training YAML (recipes/, or configs/train/quick.yaml).")],
 ) -> None:
     """Train a network (also under torchrun for several processes)."""
     from cnnslam.training import train as run_train
