@@ -110,8 +110,9 @@ class _Drive:
             raise SimulationError(f"convoy must be a whole number of cars >= 0, got {convoy!r}")
         if convoy and not moving_objects:
             raise SimulationError("convoy cars are moving objects: set moving_objects true")
-        # Nothing moves in the tunnel: a car there would give away the motion along its axis.
-        cars = moving_objects and world != "tunnel"
+        # Nothing moves in the tunnel: a car there would give away the motion along its axis;
+        # nor among the alike blocks, whose places must differ in nothing.
+        cars = moving_objects and world not in ("tunnel", "blocks")
         traffic = Traffic(env, seed, convoy=int(convoy)) if cars else None
         self.lidar = LidarSimulator(model, env, traffic, distortion=distortion, noise=noise)
         imu_rng = np.random.default_rng([seed, 2])

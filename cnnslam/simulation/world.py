@@ -32,9 +32,10 @@ MATERIAL_ID = {name: k for k, name in enumerate(MATERIALS)}
 MATERIAL_DROPOUT = np.array([d for _, d in MATERIALS.values()], dtype=np.float32)
 
 # Road half width (m) to the curb or the shoulder edge, with the sensor driving on the centre line.
-ROAD_HALF_WIDTH_M = {"urban": 6.5, "highway": 9.0, "country": 3.5, "tunnel": 4.5}
+ROAD_HALF_WIDTH_M = {"urban": 6.5, "highway": 9.0, "country": 3.5, "tunnel": 4.5, "blocks": 6.5}
 TUNNEL_WALL_M = 1.0  # the tunnel's walls stand this far beyond the road's edge
 TUNNEL_HEIGHT_M = 6.0  # ceiling above the road
+BLOCK_PERIOD_M = 40  # the blocks world repeats one street block every this many stations (m)
 WORLDS = tuple(ROAD_HALF_WIDTH_M)
 
 
@@ -253,7 +254,7 @@ class World:
         trng = np.random.default_rng([self.seed, 7])
         self._noise_k = trng.normal(0, 1, (4, 2)) * (2 * np.pi / trng.uniform(80, 250, (4, 1)))
         self._noise_ph = trng.uniform(0, 2 * np.pi, 4)
-        self._noise_amp = {"urban": 0.0, "highway": 2.0, "country": 3.5, "tunnel": 0.0}[kind]
+        self._noise_amp = {"urban": 0.0, "highway": 2.0, "country": 3.5}.get(kind, 0.0)
         # A station is a revisit when an earlier, far-back station lies within 4 m of it; objects
         # are only seeded on the first pass, so loops meet the same buildings again.
         self.first_pass = np.ones(len(self.st), bool)
@@ -273,7 +274,7 @@ class World:
         w = self.w_r
         if self.kind == "tunnel":
             return np.zeros_like(d)
-        if self.kind == "urban":
+        if self.kind in ("urban", "blocks"):
             return np.where(d > w, 0.15, 0.0)  # sidewalk behind a 15 cm curb
         if self.kind == "highway":
             ditch = -0.6 * np.exp(-(((d - w - 5.0) / 2.0) ** 2))
@@ -336,9 +337,7 @@ class World:
         keep = dc < self.corridor
         F, dc = F[keep], dc[keep]
         road = dc < self.w_r
-        off = {"urban": "concrete", "highway": "grass", "country": "grass", "tunnel": "concrete"}[
-            self.kind
-        ]
+        off = {"highway": "grass", "country": "grass"}.get(self.kind, "concrete")
         for mask, mat in ((road, "asphalt"), (~road, off)):
             if mask.any():
                 refl = MATERIALS[mat][0] * np.random.default_rng(
@@ -371,6 +370,9 @@ class World:
         if kind == "tunnel":
             self._tunnel(b, i)
             return
+        if kind == "blocks":
+            self._blocks(b, i, local, w)
+            return
         for side in (1, -1):
             if kind == "urban":
                 self._urban(b, rng, i, side, local, w)
@@ -394,6 +396,30 @@ class World:
         for y0 in (-side - 0.3, side):
             b.add(*box((-half, y0, -0.1), (half, y0 + 0.3, h)), "concrete", None, (R, np.r_[p, z]))
         b.add(*box((-half, -side, h), (half, side, h + 0.3)), "concrete", None, (R, np.r_[p, z]))
+
+    def _blocks(self, b, i: int, local, w) -> None:
+        """One street block, the same every BLOCK_PERIOD_M stations on both sides: a facade with
+        windows, a lamp post, a low wall. A drive along it meets places that look alike but are
+        not the same: the false loops a place recogniser must survive."""
+        u = i % BLOCK_PERIOD_M
+        for side in (1, -1):
+            self._curb_and_edges(b, i, side, local, w)
+            if u == 0:
+                R, p = self._place(i, side, w + 3.0)
+                if self._clear_of_road(R, p, -12.0, 12.0, -1.2, 12.0):
+                    same = np.random.default_rng([self.seed, 11])  # every block draws alike
+                    self._building(b, same, R, p, local, 24.0, 12.0, 12.0)
+            elif u == 31:
+                R, p = self._place(i, side, w + 0.6)
+                self._pole(b, R, p, local)
+            elif u == 34:
+                R, p = self._place(i, side, w + 3.3)
+                if self._clear_of_road(R, p, -3.0, 3.0, 0.0, 0.1):
+                    self._put(b, R, p, local, box((-3.0, 0, 0), (3.0, 0.3, 1.2)), "concrete")
+        if i % 10 < 3:  # dashed lane line: 3 m of paint, 7 m gap, four to a block
+            R, p = self._place(i, 1, 1.6)
+            z = self.st[i, 2] + 0.01
+            b.add(*box((-0.5, -0.07, -0.02), (0.5, 0.07, 0)), "marking", None, (R, np.r_[p, z]))
 
     def _put(self, b, R, p, local, verts_faces, mat, refl=None, sink=0.0):
         v, f = verts_faces
