@@ -148,6 +148,61 @@ class GraphConfig(_Section):
     max_iterations: int = _opt(100, "Levenberg-Marquardt iterations at most")
 
 
+class LoopsConfig(_Section):
+    enabled: bool = _opt(True, "close loops where the drive comes back to a place")
+    local_map_distance_m: float = _opt(
+        20.0, "m of odometry path whose thinned sweeps make one local map (a place)"
+    )
+    local_map_voxel_m: float = _opt(0.5, "m, one point per voxel of a local map")
+    density_map_resolution_m: float = _opt(
+        0.5, "m, cell of the bird's-eye density image the descriptor (MapClosures) is made of"
+    )
+    density_threshold: float = _opt(
+        0.05, "density image cells below this fraction of the densest are empty"
+    )
+    hamming_distance_threshold: int = _opt(
+        50, "bits, farthest ORB descriptor match between two density images"
+    )
+    min_descriptor_inliers: int = _opt(
+        5, "matched features that agree on one alignment needed for a candidate"
+    )
+    max_candidates_per_map: int = _opt(
+        3, "candidates verified per local map at most, the best-scored first"
+    )
+    coarse_voxel_m: float = _opt(1.0, "m, downsampling of the first verification registration")
+    coarse_correspondence_m: float = _opt(
+        3.0, "m, farthest match of the first registration (the descriptor's alignment is coarse)"
+    )
+    fine_voxel_m: float = _opt(0.5, "m, downsampling of the second verification registration")
+    fine_correspondence_m: float = _opt(1.0, "m, farthest match of the second registration")
+    max_iterations: int = _opt(30, "Gauss-Newton iterations of each registration at most")
+    num_neighbors: int = _opt(10, "neighbours for each point's covariance")
+    min_overlap: float = _opt(
+        0.4, "fraction of the smaller local map matched after registration, at least"
+    )
+    drift_fraction: float = _opt(
+        0.05, "drift budget: the odometry may be off by this fraction of the path between ends"
+    )
+    drift_base_m: float = _opt(1.0, "m, drift budget at any path length")
+    drift_deg_per_100m: float = _opt(1.0, "deg per 100 m of path, heading drift budget")
+    drift_base_deg: float = _opt(2.0, "deg, heading drift budget at any path length")
+    descriptor_margin_m: float = _opt(
+        3.0,
+        "m beyond the drift budget a descriptor alignment may lie and still be registered",
+    )
+    information_scale: float = _opt(
+        1.0, "the verification Hessian times this is the loop factor's information"
+    )
+    min_sigma_m: float = _opt(
+        1e-4, "m, the loop factor's information is scaled down until no sigma is below this"
+    )
+    min_sigma_deg: float = _opt(1e-4, "deg, the same floor for the rotation")
+    degeneracy_ratio: float = _opt(
+        0.02, "loop translation directions weaker than this fraction of the strongest are dropped"
+    )
+    threads: int = _opt(2, "OpenMP threads of small_gicp in the verification")
+
+
 class MappingConfig(_Section):
     voxel_size_m: float = _opt(0.2, "m, one point kept per voxel of the map")
     max_points: int = _opt(20_000_000, "hard bound on the map's points (memory)")
@@ -170,6 +225,7 @@ class Config(_Section):
     registration: RegistrationConfig = RegistrationConfig()
     imu: ImuConfig = ImuConfig()
     graph: GraphConfig = GraphConfig()
+    loops: LoopsConfig = LoopsConfig()
     mapping: MappingConfig = MappingConfig()
     output: OutputConfig = OutputConfig()
 

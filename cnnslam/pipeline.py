@@ -44,6 +44,7 @@ class MapSummary:
     rotation_source: dict = field(default_factory=dict)
     registered: int | None = None  # steps whose registration was accepted (None: off)
     degenerate: int = 0  # registered steps along whose weak direction the CNN and IMU held
+    loops: dict | None = None  # candidates, accepted loops, their largest correction (None: off)
     optimizer: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
     interrupted: bool = False
@@ -69,9 +70,17 @@ class MapSummary:
             )
         if self.evaluation:
             e = self.evaluation
+            kitti = (
+                f"KITTI t_err {e['t_err_pct']:.2f} %, r_err {e['r_err_deg_100m']:.3f} deg/100m"
+                if e["kitti_segments"]
+                else f"no KITTI t_err (the drive, {e['gt_distance_m']:.0f} m, is under 100 m)"
+            )
+            lines.append(f"against ground truth: {kitti}, ATE {e['ate_rmse_m']:.3f} m")
+        if self.loops is not None:
+            lp = self.loops
             lines.append(
-                f"against ground truth: KITTI t_err {e['t_err_pct']:.2f} %, "
-                f"r_err {e['r_err_deg_100m']:.3f} deg/100m, ATE {e['ate_rmse_m']:.3f} m"
+                f"loops: {lp['accepted']} of {lp['candidates']} candidates accepted, largest "
+                f"correction {lp['largest_correction_m']:.2f} m"
             )
         if self.interrupted:
             lines.append("interrupted: results hold the scans finished before the stop")
@@ -93,6 +102,7 @@ STAGES = {
     "map": "map building",
     "optimize": "optimisation",
     "write": "writing results",
+    "loops": "loop closure",
 }
 
 
@@ -131,6 +141,7 @@ class Mapper:
             self._open_log()
             self._build_odometry()
             self._run_odometry()
+            self._close_loops()
             self._optimize()
             self._build_map()
             self._evaluate()
@@ -145,6 +156,8 @@ class Mapper:
         cfg = self.config.input
         if not self.log_path.exists():
             raise InputError(f"{self.log_path}: log not found")
+        if self.out_dir.exists() and not self.out_dir.is_dir():
+            raise InputError(f"{self.out_dir}: expected a results folder, but it is a file")
         with self.timer("read"):
             self.reader = open_log(
                 self.log_path,
@@ -258,6 +271,33 @@ class Mapper:
             n_used += 1
             yield self.ring_filler(scan)
 
+    def _close_loops(self) -> None:
+        """Where the drive comes back to a place: candidates between the local maps of the kept
+        sweeps, verified by registration and the odometry's drift budget, every one in
+        loops.csv, the accepted ones as loop factors of the graph."""
+        self.loop_edges: list[tuple[int, int]] = []
+        cfg = self.config.loops
+        if not cfg.enabled:
+            return
+        if self._store is None:
+            self._warn("no loop closure: it needs the kept sweeps (output.write_map: true)")
+            return
+        from cnnslam.loops import loop_closer, write_loops_csv
+
+        with self.timer("loops"):
+            loops = loop_closer(cfg).close(self._store, self.graph.poses())
+            accepted = [lp for lp in loops if lp.accepted]
+            for lp in accepted:
+                self.graph.add_relative(lp.i, lp.j, lp.T, lp.information)
+            write_loops_csv(self.out_dir / "loops.csv", loops)
+        self.loop_edges = [(lp.i, lp.j) for lp in accepted]
+        self.summary.loops = {
+            "candidates": len(loops),
+            "accepted": len(accepted),
+            "largest_correction_m": max((lp.correction_m for lp in accepted), default=0.0),
+            "largest_correction_deg": max((lp.correction_deg for lp in accepted), default=0.0),
+        }
+
     def _optimize(self) -> None:
         with self.timer("optimize"):
             self.summary.optimizer = self.graph.optimize()
@@ -306,7 +346,9 @@ class Mapper:
                 from cnnslam.visualization import top_view
 
                 xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
-                top_view(out / "map_topview.png", self.poses, xyz, getattr(self, "gt_poses", None))
+                gt = getattr(self, "gt_poses", None)
+                loops = getattr(self, "loop_edges", None)
+                top_view(out / "map_topview.png", self.poses, xyz, gt, loops=loops)
 
     def _write_summary(self) -> None:
         """summary.json last: its presence says the run finished (all the rest is in place)."""

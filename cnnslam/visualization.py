@@ -42,9 +42,11 @@ def top_view_figure(
     poses: np.ndarray,
     map_xyz: np.ndarray | None = None,
     gt_poses: np.ndarray | None = None,
+    loops: list[tuple[int, int]] | None = None,
 ) -> Figure:
     """A top view (x-y) of the map coloured by height, with its colour bar, the trajectory and
-    the ground truth drawn over it."""
+    the ground truth drawn over it, and the accepted loops (pairs of scan indices) as lines
+    between the two poses they join."""
     import matplotlib.patheffects as pe
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -70,6 +72,12 @@ def top_view_figure(
             dashes=(4, 3), label="ground truth",
             path_effects=[pe.Stroke(linewidth=3.0, foreground="white"), pe.Normal()],
         )  # fmt: skip
+    for n, (i, j) in enumerate(loops or ()):
+        xy = poses[[i, j], :2, 3]
+        ax.plot(
+            xy[:, 0], xy[:, 1], "-o", color="tab:orange", lw=1.6, ms=4, zorder=6,
+            label="loop closure" if n == 0 else None,
+        )  # fmt: skip
     ax.plot(poses[0, 0, 3], poses[0, 1, 3], "o", color="tab:green", ms=7, label="start", zorder=5)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
@@ -85,10 +93,11 @@ def top_view(
     poses: np.ndarray,
     map_xyz: np.ndarray | None = None,
     gt_poses: np.ndarray | None = None,
+    loops: list[tuple[int, int]] | None = None,
 ) -> None:
     """Write the top view (top_view_figure) as a PNG, atomically."""
     path = Path(path)
-    fig = top_view_figure(poses, map_xyz, gt_poses)
+    fig = top_view_figure(poses, map_xyz, gt_poses, loops)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
     fig.savefig(tmp, bbox_inches="tight")
     os.replace(tmp, path)
