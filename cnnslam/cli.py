@@ -265,7 +265,9 @@ def convert_kitti(
 
 @app.command()
 def train(
-    config: Annotated[Path, typer.Argument(help="Training YAML (recipes/, or configs/train/quick.yaml).")],
+    config: Annotated[
+        Path, typer.Argument(help="Training YAML (recipes/, or configs/train/quick.yaml).")
+    ],
 ) -> None:
     """Train a network (also under torchrun for several processes)."""
     from cnnslam.training import train as run_train
