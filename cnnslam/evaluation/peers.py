@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
-"""Peer odometry on a log, for the benchmark: KISS-ICP and small_gicp frame-to-frame GICP.
+"""Peer odometry on a log, for the benchmark: KISS-ICP, GenZ-ICP, small_gicp frame-to-frame
+GICP and small_gicp scan-to-map VGICP.
 
-Both peers are benchmark-only dependencies (pyproject extra `bench`), imported inside the
+The peers are benchmark-only dependencies (pyproject extra `bench`), imported inside the
 functions that run them, so this module imports without them. Each run reads the scans with
 cnnslam's own reader and returns the poses of the LiDAR at the scan stamps in the frame of the
 first scan, plus the time spent inside the peer (log reading and decoding excluded), so the
@@ -12,12 +13,20 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from cnnslam.geometry import interpolate_poses, inv_pose, make_pose, step_motions
+from cnnslam.geometry import (
+    interpolate_pose,
+    interpolate_poses,
+    inv_pose,
+    make_pose,
+    rigid,
+    rotation_angle,
+    step_motions,
+)
 from cnnslam.io.registry import open_log
 
 DEFAULT_THREADS = 2
@@ -27,6 +36,16 @@ DEFAULT_THREADS = 2
 GICP_DOWNSAMPLING_M = 0.25
 GICP_MAX_CORRESPONDENCE_M = 1.0
 GICP_NUM_NEIGHBORS = 10
+# small_gicp scan-to-map VGICP: the scan downsampled to 0.5 m against a Gaussian voxel map
+# (1 m voxels) of the earlier scans, voxels untouched for 100 scans dropped: the settings of
+# cnnslam's own registration (config `registration`), without the CNN and the IMU.
+VGICP_DOWNSAMPLING_M = 0.5
+VGICP_MAP_VOXEL_M = 1.0
+VGICP_MAP_HORIZON = 100
+VGICP_MAX_CORRESPONDENCE_M = 1.0
+VGICP_MAX_JUMP_M, VGICP_MAX_JUMP_DEG = 2.0, 5.0  # farther from the guess: the guess is kept
+# GenZ-ICP: its packaged preset for outdoor drives (0.6 m voxels, 3000 points a scan).
+GENZ_PRESET = "outdoor"
 
 
 @dataclass
@@ -37,6 +56,7 @@ class PeerRun:
     poses: np.ndarray  # (K, 4, 4): LiDAR at scan k in the frame of scan 0
     stamps_ns: np.ndarray  # (K,) int64
     seconds: float  # inside the peer only
+    extra: dict = field(default_factory=dict)  # per-peer figures (VGICP: information ratios)
 
     @property
     def scans(self) -> int:
@@ -90,6 +110,58 @@ def on_true_rotations(gt: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, fl
     return T, path_length_m(poses) / path_length_m(gt)
 
 
+def frame_agreement(est: np.ndarray, ref: np.ndarray) -> dict:
+    """How far the frame-to-frame translations of poses est (K, 4, 4) are from those of a
+    reference trajectory ref on the same scans, where there is no ground truth: the median over
+    frames of |t_est - t_ref| / |t_ref| (the step vectors) and of ||t_est| - |t_ref|| / |t_ref|
+    (the step lengths), in %, and the path length of est over that of ref. Frames where the
+    reference stands still (step < 1 cm) are left out of the medians."""
+    if len(est) != len(ref):
+        raise ValueError(f"{len(est)} poses against {len(ref)} reference poses")
+    t_est = step_motions(est)[1:, :3, 3]
+    t_ref = step_motions(ref)[1:, :3, 3]
+    n_ref = np.linalg.norm(t_ref, axis=1)
+    moving = n_ref >= 0.01
+    if not moving.any():
+        return {"median_step_pct": None, "median_length_pct": None, "path_ratio": None}
+    vec = np.linalg.norm(t_est - t_ref, axis=1)[moving] / n_ref[moving]
+    length = np.abs(np.linalg.norm(t_est, axis=1)[moving] - n_ref[moving]) / n_ref[moving]
+    return {
+        "median_step_pct": float(100.0 * np.median(vec)),
+        "median_length_pct": float(100.0 * np.median(length)),
+        "path_ratio": path_length_m(est) / max(path_length_m(ref), 1e-12),
+        "frames": int(moving.sum()),
+    }
+
+
+def pose_times_ns(stamp_ns: int, point_time_s: np.ndarray | None, fraction: float) -> int:
+    """The time of the pose a deskewing peer returns for a scan: the point at `fraction` of the
+    way from the scan's first to its last point time (KISS-ICP: 1, its last point; GenZ-ICP: 0.5,
+    the middle); the scan stamp where the scan has no point times."""
+    if point_time_s is None or len(point_time_s) == 0:
+        return int(stamp_ns)
+    t0, t1 = float(np.min(point_time_s)), float(np.max(point_time_s))
+    return int(stamp_ns) + int(round((t0 + fraction * (t1 - t0)) * 1e9))
+
+
+def at_scan_stamps(poses: np.ndarray, pose_ns: np.ndarray, stamps_ns: np.ndarray) -> np.ndarray:
+    """Poses held at times pose_ns brought back to the scan stamps (the convention of the ground
+    truth and of cnnslam) by interpolating along the trajectory, first pose = identity. A stamp
+    before the first pose time (the first scan's, where poses hold at the last point) takes the
+    first step's motion backwards."""
+    pose_ns = np.asarray(pose_ns, dtype=np.int64)
+    stamps_ns = np.asarray(stamps_ns, dtype=np.int64)
+    if len(poses) < 2 or np.all(pose_ns == stamps_ns):
+        return poses
+    if stamps_ns[0] < pose_ns[0] and pose_ns[1] > pose_ns[0]:
+        a = (stamps_ns[0] - pose_ns[0]) / (pose_ns[1] - pose_ns[0])  # < 0: extrapolated
+        first = interpolate_pose(poses[0], poses[1], float(a))
+        poses = np.concatenate([first[None], poses])
+        pose_ns = np.concatenate([stamps_ns[:1], pose_ns])
+    T = interpolate_poses(pose_ns, poses, stamps_ns)
+    return inv_pose(T[0]) @ T
+
+
 # The peers -----------------------------------------------------------------------------------
 
 
@@ -126,30 +198,73 @@ def run_kiss_icp(
     from kiss_icp.kiss_icp import KissICP
 
     odometry = KissICP(kiss_icp_config(threads, deskew))
-    poses, stamps, end_ns = [], [], []
+    poses, stamps, pose_ns = [], [], []
     seconds = 0.0
     for scan in iter_scans(log_path, max_scans):
         xyz = np.asarray(scan.xyz, dtype=np.float64)
-        has_time = scan.point_time is not None and len(scan.point_time) == len(xyz)
+        times = _point_times(scan, len(xyz))
         # KISS-ICP min/max-normalises the per-point times itself and deskews every scan to its
         # *last* point; with deskew off (or no times) the scan is taken as it is.
-        times = np.asarray(scan.point_time, dtype=np.float64) if has_time else np.zeros(0)
         t0 = time.perf_counter()
         odometry.register_frame(xyz, times)
         seconds += time.perf_counter() - t0
         poses.append(odometry.last_pose.copy())
         stamps.append(scan.stamp_ns)
-        last_s = float(times.max()) if (deskew and has_time and len(times)) else 0.0
-        end_ns.append(scan.stamp_ns + int(round(last_s * 1e9)))
-    T = np.asarray(poses)
+        pose_ns.append(pose_times_ns(scan.stamp_ns, times if deskew else None, 1.0))
     stamps_ns = np.asarray(stamps, dtype=np.int64)
-    end_ns = np.asarray(end_ns, dtype=np.int64)
-    if len(T) > 1 and np.any(end_ns != stamps_ns):
-        # Poses hold at each scan's last point: bring them back to the scan stamps (the
-        # convention of the ground truth and of cnnslam) by interpolating along the trajectory.
-        T = interpolate_poses(end_ns, T, stamps_ns)
-        T = inv_pose(T[0]) @ T
+    T = at_scan_stamps(np.asarray(poses), np.asarray(pose_ns, np.int64), stamps_ns)
     return PeerRun("KISS-ICP", T, stamps_ns, seconds)
+
+
+def _point_times(scan, n: int) -> np.ndarray:
+    """The scan's per-point times (s), or an empty array where it has none."""
+    if scan.point_time is None or len(scan.point_time) != n:
+        return np.zeros(0)
+    return np.asarray(scan.point_time, dtype=np.float64)
+
+
+def genz_icp_config(preset: str = GENZ_PRESET, deskew: bool = True):
+    """GenZ-ICP's packaged preset (`outdoor`: range 0.5-100 m, 0.6 m voxels), deskew on."""
+    from genz_icp.config import load_config
+
+    cfg = load_config(Path(preset))
+    cfg.data.deskew = deskew
+    return cfg
+
+
+def run_genz_icp(
+    log_path: str | Path,
+    max_scans: int | None = None,
+    threads: int = DEFAULT_THREADS,
+    deskew: bool = True,
+    preset: str = GENZ_PRESET,
+) -> PeerRun:
+    """GenZ-ICP (degeneracy-robust scan-to-map ICP: point-to-plane and point-to-point terms
+    weighted by planarity, constant-velocity deskewing) over a log.
+
+    threads: unused, GenZ-ICP's Python package runs on one thread (its config's
+    max_num_threads reaches nothing)."""
+    from genz_icp.genz_icp import GenZICP
+
+    del threads
+    odometry = GenZICP(genz_icp_config(preset, deskew))
+    poses, stamps, pose_ns = [], [], []
+    seconds = 0.0
+    for scan in iter_scans(log_path, max_scans):
+        xyz = np.asarray(scan.xyz, dtype=np.float64)
+        times = _point_times(scan, len(xyz))
+        # GenZ-ICP (KISS-ICP 0.x's deskewing) takes times in [0, 1] and deskews to 0.5.
+        span = float(np.ptp(times)) if len(times) else 0.0
+        norm = (times - times.min()) / span if span > 0 else np.zeros(0)
+        t0 = time.perf_counter()
+        odometry.register_frame(xyz, norm if deskew else None)
+        seconds += time.perf_counter() - t0
+        poses.append(odometry.last_pose.copy())
+        stamps.append(scan.stamp_ns)
+        pose_ns.append(pose_times_ns(scan.stamp_ns, times if deskew else None, 0.5))
+    stamps_ns = np.asarray(stamps, dtype=np.int64)
+    T = at_scan_stamps(np.asarray(poses), np.asarray(pose_ns, np.int64), stamps_ns)
+    return PeerRun("GenZ-ICP", T, stamps_ns, seconds)
 
 
 def run_small_gicp(
@@ -195,4 +310,104 @@ def run_small_gicp(
     return PeerRun("small_gicp GICP", np.asarray(poses), np.asarray(stamps, np.int64), seconds)
 
 
-PEERS = {"kiss-icp": run_kiss_icp, "small-gicp": run_small_gicp}
+def run_small_gicp_vgicp(
+    log_path: str | Path,
+    max_scans: int | None = None,
+    threads: int = DEFAULT_THREADS,
+    downsampling_m: float = VGICP_DOWNSAMPLING_M,
+    map_voxel_m: float = VGICP_MAP_VOXEL_M,
+    max_correspondence_m: float = VGICP_MAX_CORRESPONDENCE_M,
+    deskew: bool = True,
+) -> PeerRun:
+    """small_gicp VGICP, each scan registered to a Gaussian voxel map of the earlier ones in the
+    world frame, then added to it: constant-velocity guess and deskewing (the last step's
+    motion), no CNN, no IMU, no robust kernel. Where a result is not finite, fewer than 30 % of
+    the scan's points found the map or it lands over 2 m or 5 deg from the guess, the scan keeps
+    the guess (extra `lost` counts them): cnnslam's rejection rules (config `registration`).
+    The run also keeps, per scan, the weakest over the strongest eigenvalue of the
+    registration's translation information (extra `translation_information_ratio`): near 0
+    where the geometry holds a direction free (a tunnel's axis)."""
+    import small_gicp
+
+    from cnnslam.mapping import deskew as deskew_points
+
+    voxelmap = small_gicp.GaussianVoxelMap(map_voxel_m)
+    voxelmap.set_lru(horizon=VGICP_MAP_HORIZON, clear_cycle=10)
+    T, delta = np.eye(4), np.eye(4)
+    poses, stamps, ratios = [], [], []
+    seconds, previous_ns, lost = 0.0, None, 0
+    for scan in iter_scans(log_path, max_scans):
+        xyz = np.asarray(scan.xyz, dtype=np.float64)
+        times = _point_times(scan, len(xyz))
+        t0 = time.perf_counter()
+        if deskew and len(times) and previous_ns is not None:
+            period_s = max((scan.stamp_ns - previous_ns) * 1e-9, 1e-3)
+            xyz = deskew_points(xyz, times, delta, scan_period_s=period_s)
+        cloud, _ = small_gicp.preprocess_points(
+            xyz,
+            downsampling_resolution=downsampling_m,
+            num_neighbors=GICP_NUM_NEIGHBORS,
+            num_threads=threads,
+        )
+        if previous_ns is not None:
+            guess = T @ delta
+            result = small_gicp.align(
+                voxelmap,
+                cloud,
+                guess,
+                max_correspondence_distance=max_correspondence_m,
+                num_threads=threads,
+            )
+            # rigid(): small_gicp returns the guess's rotation times its update, so a rotation a
+            # little off SO(3) would grow without bound through delta = inv_pose(T) @ T_new.
+            T_new = rigid(np.array(result.T_target_source))
+            if _plausible(T_new, guess, result.num_inliers / max(cloud.size(), 1)):
+                ratios.append(translation_information_ratio(np.array(result.H)))
+            else:
+                T_new, lost = guess, lost + 1  # lost the map: coast on constant velocity
+            delta = inv_pose(T) @ T_new
+            T = T_new
+        voxelmap.insert(cloud, T)
+        seconds += time.perf_counter() - t0
+        poses.append(T.copy())
+        stamps.append(scan.stamp_ns)
+        previous_ns = scan.stamp_ns
+    return PeerRun(
+        "small_gicp VGICP scan-to-map",
+        np.asarray(poses),
+        np.asarray(stamps, np.int64),
+        seconds,
+        {"translation_information_ratio": np.asarray(ratios), "lost": lost},
+    )
+
+
+def _plausible(T: np.ndarray, guess: np.ndarray, inlier_fraction: float) -> bool:
+    """A registration result worth keeping: finite, most points matched, near the guess (every
+    comparison written so that a NaN fails it)."""
+    if not np.all(np.isfinite(T)):
+        return False
+    jump = inv_pose(guess) @ T
+    return bool(
+        inlier_fraction >= 0.3
+        and np.linalg.norm(jump[:3, 3]) <= VGICP_MAX_JUMP_M
+        and rotation_angle(jump[:3, :3]) <= np.radians(VGICP_MAX_JUMP_DEG)
+    )
+
+
+def translation_information_ratio(H: np.ndarray) -> float:
+    """The weakest over the strongest eigenvalue of the translation block of a 6 x 6
+    registration Hessian (small_gicp's order: rotation, then translation); 0 where a direction
+    carries no information at all."""
+    block = 0.5 * (H[3:, 3:] + H[3:, 3:].T)
+    if not np.all(np.isfinite(block)):
+        return 0.0
+    w = np.linalg.eigvalsh(block)
+    return float(max(w[0], 0.0) / w[-1]) if w[-1] > 0 else 0.0
+
+
+PEERS = {
+    "kiss-icp": run_kiss_icp,
+    "genz-icp": run_genz_icp,
+    "small-gicp": run_small_gicp,
+    "small-gicp-vgicp": run_small_gicp_vgicp,
+}
