@@ -94,9 +94,9 @@ class RegistrationConfig(_Section):
         1.0, "the registration Hessian times this is the factor's information"
     )
     degeneracy_ratio: float = _opt(
-        0.02,
-        "translation directions whose information is below this fraction of the strongest "
-        "are left to the CNN and IMU (a tunnel's axis)",
+        0.01,
+        "translation directions that the scan's surface normals face less than this fraction "
+        "of the most-faced one are left to the CNN and IMU (a tunnel's axis)",
     )
     threads: int = _opt(2, "OpenMP threads of small_gicp")
 

@@ -21,6 +21,7 @@ from cnnslam.types import Scan
 
 log = logging.getLogger(__name__)
 
+MOVING_START_M = 0.1  # a first step longer than this did not stand still
 TRAIN_ONE = " or --model, or train one with `cnnslam train` (recipes/README.md)"
 
 
@@ -73,6 +74,9 @@ class Odometry:
         self.registered = 0  # steps whose registration entered the graph
         self.degenerate = 0  # of those, steps where the geometry left a direction open
         self._motion = np.eye(4)  # the last step's motion, for constant velocity
+        self._last_dt_s = 0.1  # its duration
+        self._period_s: float | None = None  # the shortest step: one sweep
+        self._cnn_step = False  # the CNN-t gave this step's translation
         self._steps: deque[np.ndarray] = deque(maxlen=refiner.n_previous if refiner else 1)
         self._g_world = np.array([0.0, 0.0, -1.0])
 
@@ -87,10 +91,10 @@ class Odometry:
         dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
         # Predict: CNN-t translation (Sec. III-B), rotation from the IMU or the networks
         with self.timer("cnn"):
-            t, t_cov = self._translation(image)
+            t, t_cov = self._translation(image, dt_s)
         with self.timer("rotation"):
             R, R_cov, source = self.rotations.between(self.stamps_ns[-1], scan.stamp_ns)
-        if self.refiner is not None and self.translation is not None:
+        if self.refiner is not None and self._cnn_step:
             with self.timer("refine"):
                 t = self._refined(t, R)
         prediction = make_pose(R, t)
@@ -110,6 +114,9 @@ class Odometry:
             motion = prediction
             if registered is not None:
                 measured = rigid(inv_pose(self.pose) @ registered.T)
+                if i == 1 and self.rotations.moving_start(measured, scan.stamp_ns):
+                    R, R_cov, _ = self.rotations.between(self.stamps_ns[-1], scan.stamp_ns)
+                    prediction = make_pose(R, t)
                 motion = fuse(measured, registered.information, prediction, R_cov, t_cov)
             T = rigid(self.pose @ motion)
             self.graph.add_pose(i, T)
@@ -125,7 +132,7 @@ class Odometry:
                 self.registration.update(T)
         if self.refiner is not None and self._steps:
             self._steps[-1] = motion  # the older frames are warped by the best motion known
-        self.pose, self._motion = T, motion
+        self.pose, self._motion, self._last_dt_s = T, motion, dt_s
         self.stamps_ns.append(scan.stamp_ns)
         return Step(i, T, motion, source, registered is not None)
 
@@ -141,12 +148,20 @@ class Odometry:
         self.stamps_ns.append(scan.stamp_ns)
         return Step(0, np.eye(4), None, None, False)
 
-    def _translation(self, image) -> tuple[np.ndarray, np.ndarray]:
-        """CNN-t's translation and covariance (its sigma floored); constant velocity without."""
-        if self.translation is None:
-            return self._motion[:3, 3].copy(), self.fallback_cov
-        t, cov = self.translation.push(image)
-        return t, floored(cov, self.t_floor_m2)
+    def _translation(self, image, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """CNN-t's translation and covariance (its sigma floored); constant velocity without
+        a CNN-t, and over a gap of missing sweeps, which the CNN-t never saw in training."""
+        out = self.translation.push(image) if self.translation is not None else None
+        gap = self._period_s is not None and dt_s > 1.5 * self._period_s
+        if self._period_s is None or dt_s < self._period_s:
+            self._period_s = dt_s
+        self._cnn_step = out is not None and not gap
+        if self._cnn_step:
+            return out[0], floored(out[1], self.t_floor_m2)
+        if gap and out is not None:
+            self.warn("sweeps missing from the log: translation prior from constant velocity")
+        scale = dt_s / self._last_dt_s
+        return self._motion[:3, 3] * scale, self.fallback_cov * max(scale, 1.0) ** 2
 
     def _refined(self, t: np.ndarray, R: np.ndarray) -> np.ndarray:
         """The translation refined on the older frames warped by the estimates (the refining
@@ -248,6 +263,18 @@ class RotationSource:
             self._last = (R, cov)
             return R, cov, self._count(source)
         return (*self._last, self._count("constant-velocity"))
+
+    def moving_start(self, first_step: np.ndarray, stamp_ns: int) -> bool:
+        """The first step moved (registration says so): the quiet IMU of the first second was a
+        steady drive, not a stop, and the rate it read is no gyro bias; forget it (True)."""
+        if self.imu is None or self.imu.bias is None:
+            return False
+        if np.linalg.norm(first_step[:3, 3]) < MOVING_START_M:
+            return False
+        self.warn("the log starts moving: no gyro bias from its first second")
+        self.imu.bias = None
+        self.counts["imu"] -= 1  # the step's rotation is taken again
+        return True
 
     def _count(self, source: str) -> str:
         self.counts[source] = self.counts.get(source, 0) + 1

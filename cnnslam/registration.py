@@ -47,7 +47,7 @@ class Registration:
         max_jump_m: float = 2.0,
         max_jump_deg: float = 5.0,
         information_scale: float = 1.0,
-        degeneracy_ratio: float = 0.02,
+        degeneracy_ratio: float = 0.01,
         num_threads: int = 2,
     ) -> None:
         import small_gicp
@@ -72,14 +72,15 @@ class Registration:
         self.last_rejection: str | None = None
 
     def _preprocess(self, xyz: np.ndarray):
+        """The scan downsampled, with each point's covariance (GICP) and normal (degeneracy)."""
         r = np.linalg.norm(xyz, axis=1)
         keep = (r > self.min_range_m) & (r < self.max_range_m)
         pts = np.asarray(xyz[keep], dtype=np.float64)
-        cloud, _ = self._sg.preprocess_points(
-            pts,
-            downsampling_resolution=self.downsample_m,
-            num_neighbors=self.num_neighbors,
-            num_threads=self.num_threads,
+        sg, th = self._sg, self.num_threads
+        cloud = sg.voxelgrid_sampling(pts, self.downsample_m, num_threads=th)
+        tree = sg.KdTree(cloud, num_threads=th)
+        sg.estimate_normals_covariances(
+            cloud, tree, num_neighbors=self.num_neighbors, num_threads=th
         )
         return cloud
 
@@ -111,7 +112,9 @@ class Registration:
         if self.last_rejection is not None:
             return None
         H = np.asarray(res.H) * self.information_scale
-        information, degenerate = without_weak_directions(0.5 * (H + H.T), self.degeneracy_ratio)
+        weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
+        information = without_directions(0.5 * (H + H.T), weak)
+        degenerate = weak.shape[1]
         return Registered(T=T, information=information, inliers=inliers, degenerate=degenerate)
 
     def update(self, T: np.ndarray) -> None:
@@ -123,24 +126,39 @@ class Registration:
         self._cloud = None
 
 
-def without_weak_directions(H: np.ndarray, ratio: float) -> tuple[np.ndarray, int]:
-    """The information H with the translation directions whose eigenvalue is below ratio times
-    the largest removed, and how many there were.
+def weak_directions(normals: np.ndarray, ratio: float) -> np.ndarray:
+    """Unit translation directions (3, k) that almost no surface faces: eigenvectors of the
+    scatter of the scan's normals whose eigenvalue is under ratio times the largest.
 
-    GICP's regularised covariances give every in-plane direction a floor of information, so
-    along a tunnel's axis H still reads a sigma of centimetres where the geometry says nothing
-    and the result is wherever the solver stopped. The eigenvalue ratio of the translation block
-    tells them apart (about 0.003 in a smooth tunnel, above 0.1 in a street); what is removed
-    is left to the CNN and the IMU (degeneracy-aware odometry as in Zhang, Kaess and Singh 2016).
+    A translation along d is seen only by surfaces whose normal has a component along d. In a
+    smooth tunnel the normals' scatter along the axis is 0.003 of the largest (the normals'
+    noise), on a highway with guard-rail posts 0.03, in streets above 0.2. GICP's own Hessian
+    cannot tell these apart: its regularised covariances give every in-plane direction a floor
+    of information (tunnel 0.003, highway 0.006 of the largest).
     """
-    w, V = np.linalg.eigh(H[3:, 3:])
-    weak = w < ratio * w.max()
-    if not weak.any():
-        return H, 0
+    w, V = np.linalg.eigh(normals.T @ normals)
+    return V[:, w < ratio * w.max()]
+
+
+def without_directions(H: np.ndarray, weak: np.ndarray) -> np.ndarray:
+    """The information H (rotation then translation) with nothing left along the translation
+    directions `weak` (3, k): what the geometry cannot see is left to the CNN and the IMU
+    (degeneracy-aware odometry, as in Zhang, Kaess and Singh 2016)."""
+    if weak.shape[1] == 0:
+        return H
     P = np.eye(6)
-    P[3:, 3:] -= V[:, weak] @ V[:, weak].T
+    P[3:, 3:] -= weak @ weak.T
     out = P @ H @ P
     # A trace of information keeps the factor's noise model invertible: along the removed
     # directions a sigma a thousand times the strongest translation's.
-    out += np.eye(6) * 1e-6 * w.max()
-    return 0.5 * (out + out.T), int(weak.sum())
+    out += np.eye(6) * 1e-6 * np.linalg.eigvalsh(H[3:, 3:]).max()
+    return 0.5 * (out + out.T)
+
+
+def without_weak_directions(H: np.ndarray, ratio: float) -> tuple[np.ndarray, int]:
+    """H without the translation directions whose own eigenvalue is under ratio times the
+    largest, and their count: for results whose points' normals are not at hand (the map-to-map
+    registrations of loops, where the floor of GICP's information matters less)."""
+    w, V = np.linalg.eigh(H[3:, 3:])
+    weak = V[:, w < ratio * w.max()]
+    return without_directions(H, weak), weak.shape[1]

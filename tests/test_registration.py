@@ -10,7 +10,7 @@ import pytest
 from cnnslam.geometry import inv_pose, make_pose, rotation_angle, so3_exp
 from cnnslam.graph import PoseGraph
 from cnnslam.odometry import fuse
-from cnnslam.registration import Registration, without_weak_directions
+from cnnslam.registration import Registration, weak_directions, without_weak_directions
 
 CNN_X_M = 0.7  # the CNN's step along the corridor
 CNN_SIGMA_M = 0.02  # 2 cm, a confident CNN-t
@@ -256,3 +256,16 @@ def test_well_conditioned_information_is_unchanged():
     out, count = without_weak_directions(H, 0.02)
     assert count == 0
     np.testing.assert_array_equal(out, H)
+
+
+def test_weak_directions_are_those_no_surface_faces():
+    rng = np.random.default_rng(0)
+    # A tunnel: walls face y, floor and ceiling face z, the normals' noise a degree.
+    n = np.concatenate([np.tile([0.0, 1.0, 0.0], (400, 1)), np.tile([0.0, 0.0, 1.0], (600, 1))])
+    n += rng.normal(0, np.radians(1.0), n.shape)
+    weak = weak_directions(n, 0.01)
+    assert weak.shape == (3, 1)
+    assert abs(abs(weak[0, 0]) - 1.0) < 1e-3  # the axis, x
+    # One surface in twenty across the axis (posts, a facade's recesses): not degenerate.
+    across = np.tile([1.0, 0.0, 0.0], (50, 1))
+    assert weak_directions(np.concatenate([n, across]), 0.01).shape == (3, 0)
