@@ -333,12 +333,13 @@ def translation_model(cfg):
     return TranslationModel.load(path, threads=cfg.threads, mirror=cfg.mirror_average)
 
 
-def translation_refiner(cfg, first):
-    """The refining CNN-t of a ModelConfig (None when model.refine is off); it must encode the
-    scans as the first pass does, since it reads the same matrices warped."""
+def translation_refiner(cfg, first, registration: bool = False):
+    """The refining CNN-t of a ModelConfig (None when model.refine is off, or unset and the
+    steps are registered: there its 35 ms a scan move the result by millimetres); it must
+    encode the scans as the first pass does, since it reads the same matrices warped."""
     from cnnslam.nn.models import TranslationModel
 
-    if not cfg.refine:
+    if not (cfg.refine if cfg.refine is not None else not registration):
         return None
     off = ", or model.refine: false"
     path = _checkpoint(

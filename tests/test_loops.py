@@ -78,7 +78,7 @@ def _map(monkeypatch, log, gt, out, loops=None):
 
     monkeypatch.setattr(ImuRotations, "between", drifting)
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
-    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first: None)
+    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
     overrides = {"odometry": {"registration": False}, "loops": loops or {}}
     summary = Mapper(load_config(None, overrides), log, out).run()
     return summary, read_kitti_poses(out / "poses_kitti.txt")

@@ -103,7 +103,7 @@ class ConstantRefiner:
 def _run(monkeypatch, log, gt, out, overrides=None, refiner=None, **oracle):
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt, **oracle))
     monkeypatch.setattr(odometry, "rotation_model", lambda path, threads=1: OracleRotations(gt))
-    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first: refiner)
+    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: refiner)
     # The paper's CNN + IMU path: these tests hold the graph and IMU machinery to known answers
     # (registration has its own tests).
     overrides = {"odometry": {"registration": False}, **(overrides or {})}
@@ -158,6 +158,10 @@ def test_refiner_checkpoints_are_checked_against_the_translation_model(tmp_path)
         odometry.translation_refiner(load_config(None, {"model": {"refine": False}}).model, first)
         is None
     )
+    # Unset: on for the pure CNN + IMU path, off where registration refines each step.
+    assert odometry.translation_refiner(load_config(None, {}).model, first, True) is None
+    on = load_config(None, {"model": {"refine": True}}).model
+    assert odometry.translation_refiner(on, first, True) is not None
     shipped = odometry.translation_refiner(load_config(None, {}).model, first)
     assert shipped.settings == first.settings and shipped.n_previous == first.n_previous
     first.settings = type(first.settings)(n_rings=16)
@@ -229,7 +233,7 @@ def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
             return super().push(image)
 
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: Interrupting(gt))
-    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first: None)
+    monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
     summary = Mapper(load_config(), log, tmp_path).run()
     assert summary.interrupted and summary.scans == 12
     assert read_kitti_poses(tmp_path / "poses_kitti.txt").shape == (12, 4, 4)
