@@ -8,6 +8,13 @@
 Writes benchmarks/REPORT.md, benchmarks/report.json (every figure) and benchmarks/*.png
 (trajectories, top view in the LiDAR frame). The paper's figures are on real KITTI; ours are on
 the simulated suite (data/sim), so they sit side by side, never in one column.
+
+Table IV runs `cnnslam map` (defaults, and the paper's path without registration) and the peers
+(KISS-ICP, GenZ-ICP, small_gicp) on more logs: simulated 08-10, a tunnel, a highway drive with
+dropped sweeps, VLP-16, VLP-32C and OS1-64 drives, and the real HDL-64E clip in
+../shared/data/real_city_clip (no ground truth: small_gicp and KISS-ICP are the references).
+Missing logs are simulated first, from fixed recipes and seeds: data/sim/NN (the 300-scan test
+sequences of configs/dataset/kitti_like.yaml) and `--logs DIR` (EXTRA_LOGS below).
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ from cnnslam.evaluation import ate, kitti_odometry_error, kitti_pooled  # noqa: 
 from cnnslam.evaluation.peers import (  # noqa: E402
     PEERS,
     compose,
+    frame_agreement,
     log_ground_truth,
     path_length_m,
 )
@@ -97,12 +105,53 @@ NOT_TRAINED = "not trained in this budget"
 
 ROWS = {
     "a": "CNN-t + ground-truth rotation (paper's CNN-t protocol)",
-    "b": "cnnslam map: CNN-t + IMU rotation, GTSAM graph",
+    "b": "cnnslam map (defaults): CNN-t + IMU prediction refined by small_gicp scan-to-map "
+    "registration, GTSAM graph",
     "c": "CNN-R rotation + CNN-t translation (no IMU)",
     "d": "KISS-ICP",
     "e": "small_gicp frame-to-frame GICP",
     "f": "classifier rotation (W = 3) + CNN-t translation (no IMU)",
+    "g": "cnnslam map, the paper's path: CNN-t + IMU, GTSAM graph, no registration "
+    "(`odometry.registration: false`)",
+    "h": "GenZ-ICP",
+    "i": "small_gicp scan-to-map VGICP (no CNN, no IMU)",
 }
+# The rows of Table IV (every log), and what runs them: `cnnslam map` with these config
+# overrides, or a peer of cnnslam.evaluation.peers.
+MAPPER_ROWS = {"b": {}, "g": {"odometry": {"registration": False}}}
+PEER_ROWS = {"d": "kiss-icp", "h": "genz-icp", "e": "small-gicp", "i": "small-gicp-vgicp"}
+LOG_ROWS = ("b", "g", "d", "h", "e", "i")
+# Where a log has no ground truth (the real clip), these rows are the references.
+REFERENCE_ROWS = ("e", "d")
+
+# The logs of Table IV beyond the test sequences: simulate_log recipes (30 s, fixed seeds), so
+# `--logs DIR` builds the missing ones again, byte for byte.
+EXTRA_LOGS = {
+    "tunnel": {"world": "tunnel", "sensor": "hdl64e", "seconds": 30.0, "seed": 3},
+    "dropped": {
+        "world": "highway",
+        "sensor": "hdl64e",
+        "seconds": 30.0,
+        "seed": 14,
+        "drive_style": "fast",
+        "drop_every": 3,
+    },
+    "vlp16": {"world": "urban", "sensor": "vlp16", "seconds": 30.0, "seed": 11},
+    "vlp32c": {"world": "urban", "sensor": "vlp32c", "seconds": 30.0, "seed": 12},
+    "os1-64": {"world": "urban", "sensor": "os1-64", "seconds": 30.0, "seed": 13},
+}
+EXTRA_LOG_NOTES = {
+    "tunnel": "HDL-64E, a long smooth straight tunnel (the geometry is blind along its axis)",
+    "dropped": "HDL-64E, highway at speed, every 3rd sweep missing",
+    "vlp16": "VLP-16, urban",
+    "vlp32c": "VLP-32C, urban",
+    "os1-64": "OS1-64, urban",
+}
+REAL_CLIP = ROOT.parent / "shared" / "data" / "real_city_clip"
+REAL_NAME = "real"
+# The test sequences as the suite config makes them, cut to SUITE_SCANS scans (data/sim).
+SUITE_CONFIG = ROOT / "configs" / "dataset" / "kitti_like.yaml"
+SUITE_SCANS = 300
 
 
 def paper_figures() -> dict:
@@ -268,35 +317,98 @@ def score_rotation_checkpoint(
     }
 
 
-def run_mapper(
-    log: Path, model: str, rotation_model: str | None, n: int | None, mirror: bool
-) -> Run:
-    """(b) the `cnnslam map` pipeline, end to end (reading, encoding, graph, map, writing)."""
+def deep_merge(a: dict, b: dict) -> dict:
+    """a with b's keys laid over it, nested dicts merged."""
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = (
+            deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        )
+    return out
+
+
+def run_mapper(log: Path, n: int | None, overrides: dict | None = None) -> Run:
+    """(b), (g): the `cnnslam map` pipeline, end to end (reading, model loading, encoding,
+    registration, graph, map), on its default config with `overrides` (max_scans added)."""
     from cnnslam.config import load_config
     from cnnslam.pipeline import Mapper
 
-    overrides = {
-        "input": {"max_scans": n},
-        # torch threads: the config's default (1), the fastest end to end (tools/bench_pipeline.py)
-        "model": {
-            "checkpoint": model,
-            "rotation_checkpoint": rotation_model,
-            "mirror_average": mirror,
-        },
-    }
+    cfg = load_config(None, deep_merge({"input": {"max_scans": n}}, overrides or {}))
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
-        mapper = Mapper(load_config(None, overrides), log, out)
+        mapper = Mapper(cfg, log, out)
         t0 = time.perf_counter()
         summary = mapper.run()
         seconds = time.perf_counter() - t0
-    run = Run(mapper.poses, seconds, "end to end, log reading and map included")
+    run = Run(mapper.poses, seconds, "end to end, log reading, model loading and map included")
     run.summary = summary.__dict__  # type: ignore[attr-defined]
     return run
 
 
+def mapper_overrides(args, key: str) -> dict:
+    """Config overrides of a mapper row: the row's own, and the models named on the command
+    line (none: the shipped ones the defaults pick, per sensor)."""
+    model = {}
+    if args.model_given:
+        model["checkpoint"] = args.model
+    if args.rotation_model_given:
+        model["rotation_checkpoint"] = args.rotation_model
+    if args.mirror_given:
+        model["mirror_average"] = args.mirror
+    return deep_merge(MAPPER_ROWS[key], {"model": model} if model else {})
+
+
 def run_peer(name: str, log: Path, n: int | None) -> Run:
     r = PEERS[name](log, max_scans=n, threads=THREADS)
-    return Run(r.poses, r.seconds, "inside the peer, log reading left out")
+    run = Run(r.poses, r.seconds, "inside the peer, log reading left out")
+    run.extra = r.extra  # type: ignore[attr-defined]
+    return run
+
+
+def run_row(args, key: str, log_path: Path, n: int | None) -> Run | str:
+    """One Table IV row on one log; the error's text where it fails (the report says so)."""
+    try:
+        if key in MAPPER_ROWS:
+            return run_mapper(log_path, n, mapper_overrides(args, key))
+        return run_peer(PEER_ROWS[key], log_path, n)
+    except Exception as e:  # one failure must not lose the other rows' figures
+        log.warning("row (%s) on %s failed: %s: %s", key, log_path, type(e).__name__, e)
+        return f"{type(e).__name__}: {e}"
+
+
+# Logs ----------------------------------------------------------------------------------------
+
+
+def suite_recipes(sequences) -> dict[str, dict]:
+    """simulate_log arguments of the test sequences, as configs/dataset/kitti_like.yaml gives
+    them, cut to SUITE_SCANS scans."""
+    from cnnslam.simulation.dataset import load_config as load_dataset_config
+
+    seqs = {str(q["name"]): q for q in load_dataset_config(SUITE_CONFIG)["sequences"]}
+    out = {}
+    for s in sequences:
+        if s not in seqs:
+            raise SystemExit(f"sequence {s}: not in {SUITE_CONFIG}")
+        q = {k: v for k, v in seqs[s].items() if k not in ("name", "split")}
+        out[s] = {**q, "max_scans": SUITE_SCANS}
+    return out
+
+
+def ensure_logs(folder: Path, recipes: dict[str, dict]) -> dict[str, Path]:
+    """folder/NAME.mcap of every recipe, simulated (with its ground truth) where missing."""
+    from cnnslam.simulation import simulate_log
+    from cnnslam.simulation.log import gt_path_for
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for name, recipe in recipes.items():
+        path = folder / f"{name}.mcap"
+        if not (path.is_file() and gt_path_for(path).is_file()):
+            log.info("simulating %s: %s", path, recipe)
+            t0 = time.perf_counter()
+            simulate_log(path, **recipe)
+            log.info("simulated %s in %.0f s", path, time.perf_counter() - t0)
+        paths[name] = path
+    return paths
 
 
 # Table I -------------------------------------------------------------------------------------
@@ -378,7 +490,7 @@ def machine() -> dict:
     except OSError:
         pass
     versions = {}
-    for mod in ("cnnslam", "torch", "numpy", "gtsam", "kiss_icp", "small_gicp"):
+    for mod in ("cnnslam", "torch", "numpy", "gtsam", "kiss_icp", "genz_icp", "small_gicp"):
         try:
             from importlib.metadata import version
 
@@ -404,7 +516,8 @@ def run_benchmark(args) -> dict:
     t_start = time.perf_counter()
     n = args.max_scans
     out_dir = Path(args.out)
-    logs = {s: Path(args.data) / f"{s}.mcap" for s in args.sequences}
+    logs = ensure_logs(Path(args.data), suite_recipes(args.sequences))
+    extra_logs = ensure_logs(Path(args.logs), {k: EXTRA_LOGS[k] for k in args.extra_logs})
     mirror = args.mirror
     t_model = TranslationModel.load(args.model, threads=THREADS, mirror=mirror)
     r_model = (
@@ -496,61 +609,191 @@ def run_benchmark(args) -> dict:
     rows = dict(ROWS)
     if classified:
         rows["f"] = row_f_method(next(iter(classified.values()))[0].nets)
-    runs: dict[str, dict[str, Run]] = {k: {} for k in rows}
+    runs: dict[str, dict[str, Run | str]] = {k: {} for k in rows}
     for s, log_path in logs.items():
         gt = gts[s]
         log.info("Table III: sequence %s (%d scans)", s, len(gt))
         runs["a"][s] = cnn_t_run(args.model, t_model, s)
-        runs["b"][s] = run_mapper(log_path, args.model, args.rotation_model, n, mirror)
+        for key in table4_rows(args):
+            runs[key][s] = run_row(args, key, log_path, n)
         streams = None
         if r_model is not None:
             streams = cnn_streams(log_path, t_model, r_model, len(gt), Path(args.cache_dir))
             runs["c"][s] = run_cnn_r_t(streams)
-        if not args.no_peers:
-            runs["d"][s] = run_peer("kiss-icp", log_path, n)
-            runs["e"][s] = run_peer("small-gicp", log_path, n)
         if classified and streams is not None:
             runs["f"][s] = run_classifier_r_t(streams, classified[s])
     for key, per_seq in runs.items():
-        if not per_seq:
-            report["table3"][key] = {"method": rows[key], "available": False}
-            continue
-        entry = {
-            "method": rows[key],
-            "available": True,
-            "timing": next(iter(per_seq.values())).timing,
-            "per_sequence": {},
-        }
-        kitti = []
-        sq_err, n_poses, seconds, scans = 0.0, 0, 0.0, 0
-        for s, run in per_seq.items():
-            sc = score(gts[s], run.poses)
-            kitti.append(sc.pop("kitti"))
-            sc["scans_per_s"] = len(run.poses) / max(run.seconds, 1e-9)
-            sc["seconds"] = run.seconds
-            entry["per_sequence"][s] = sc
-            sq_err += sc["ate_rmse_m"] ** 2 * len(run.poses)
-            n_poses += len(run.poses)
-            seconds += run.seconds
-            scans += len(run.poses)
-            if getattr(run, "summary", None):
-                entry["per_sequence"][s]["stage_s"] = run.summary["stage_s"]
-            plot(out_dir / f"traj_{s}_{key}.png", gts[s], run.poses, f"{s}: ({key}) {rows[key]}")
-            (out_dir / "poses").mkdir(parents=True, exist_ok=True)
-            write_kitti_poses(out_dir / "poses" / f"{s}_{key}.txt", run.poses)
-        pooled = kitti_pooled(kitti)
-        entry["pooled"] = {
-            "t_err_pct": _finite(pooled.t_err_pct),
-            "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
-            "segments": pooled.num_segments,
-            "ate_rmse_m": float(np.sqrt(sq_err / max(n_poses, 1))),
-            "scans_per_s": scans / max(seconds, 1e-9),
-        }
-        report["table3"][key] = entry
+        report["table3"][key] = score_row(rows[key], key, per_seq, gts, out_dir)
+
+    # Table IV: cnnslam map and the peers on every log (the test sequences' runs from above).
+    report["logs"], report["table4"] = table4(args, rows, runs, logs, gts, extra_logs, n, out_dir)
     for s in logs:
         report["sequences"][s]["segments"] = report["table3"]["a"]["per_sequence"][s]["segments"]
     report["wall_s"] = round(time.perf_counter() - t_start, 1)
     return report
+
+
+def table4_rows(args) -> tuple[str, ...]:
+    """The Table IV rows this run measures (the peers only without --no-peers)."""
+    return tuple(k for k in LOG_ROWS if k in MAPPER_ROWS or not args.no_peers)
+
+
+def summary_figures(summary: dict) -> dict:
+    """What the report keeps of a `cnnslam map` summary."""
+    keep = ("stage_s", "registered", "degenerate", "rings", "translation_source", "loops")
+    out = {k: summary.get(k) for k in keep if summary.get(k) is not None}
+    out["warnings"] = [f"{w['message']} (x{w['count']})" for w in summary.get("warnings") or []]
+    busy = summary["wall_s"] - sum(summary["stage_s"].get(k, 0.0) for k in ("read", "load"))
+    out["processing_scans_per_s"] = summary["scans"] / max(busy, 1e-9)
+    return out
+
+
+def score_run(gt: np.ndarray | None, run: Run | str) -> dict:
+    """The figures of one run on one log: its error where it failed; KITTI and ATE where there
+    is ground truth; scans/s always."""
+    if isinstance(run, str):
+        return {"error": run}
+    out = {}
+    if gt is not None:
+        try:
+            sc = score(gt, run.poses)
+        except ValueError as e:  # a run that lost scans: said, not scored
+            return {"error": str(e)}
+        out["kitti"] = sc.pop("kitti")
+        out.update(sc)
+    out["scans_per_s"] = len(run.poses) / max(run.seconds, 1e-9)
+    out["seconds"] = run.seconds
+    out["path_m"] = path_length_m(run.poses)
+    if getattr(run, "summary", None):
+        out.update(summary_figures(run.summary))
+    ratio = (getattr(run, "extra", None) or {}).get("translation_information_ratio")
+    if ratio is not None and len(ratio):
+        out["translation_information_ratio_median"] = float(np.median(ratio))
+        out["lost"] = run.extra.get("lost")
+    return out
+
+
+def score_row(method: str, key: str, per_seq: dict, gts: dict, out_dir: Path) -> dict:
+    """Table III entry of one row: per sequence, then pooled over those that ran."""
+    if not per_seq:
+        return {"method": method, "available": False}
+    ok = [r for r in per_seq.values() if not isinstance(r, str)]
+    entry = {
+        "method": method,
+        "available": True,
+        "timing": ok[0].timing if ok else "",
+        "per_sequence": {},
+    }
+    kitti, sq_err, n_poses, seconds, scans = [], 0.0, 0, 0.0, 0
+    for s, run in per_seq.items():
+        sc = score_run(gts[s], run)
+        entry["per_sequence"][s] = sc
+        if "error" in sc:
+            continue
+        kitti.append(sc.pop("kitti"))
+        sq_err += sc["ate_rmse_m"] ** 2 * len(run.poses)
+        n_poses += len(run.poses)
+        seconds += run.seconds
+        scans += len(run.poses)
+        plot(out_dir / f"traj_{s}_{key}.png", gts[s], run.poses, f"{s}: ({key}) {method}")
+        (out_dir / "poses").mkdir(parents=True, exist_ok=True)
+        write_kitti_poses(out_dir / "poses" / f"{s}_{key}.txt", run.poses)
+    if len(kitti) < len(per_seq):
+        entry["pooled"] = {"t_err_pct": None, "r_err_deg_100m": None, "ate_rmse_m": None,
+                           "scans_per_s": None, "segments": 0, "incomplete": True}  # fmt: skip
+        return entry
+    pooled = kitti_pooled(kitti)
+    entry["pooled"] = {
+        "t_err_pct": _finite(pooled.t_err_pct),
+        "r_err_deg_100m": _finite(pooled.r_err_deg_100m),
+        "segments": pooled.num_segments,
+        "ate_rmse_m": float(np.sqrt(sq_err / max(n_poses, 1))),
+        "scans_per_s": scans / max(seconds, 1e-9),
+    }
+    return entry
+
+
+def table4(args, rows, runs, logs, gts, extra_logs, n, out_dir):
+    """Table IV: rows LOG_ROWS on the test sequences (their Table III runs), the extra logs and
+    the real clip. Returns the logs' descriptions and, per row, its figures per log."""
+    keys = table4_rows(args)
+    described = {}
+    for s, path in logs.items():
+        described[s] = {"log": str(path), "ground_truth": True, "scans": len(gts[s]),
+                        "length_m": path_length_m(gts[s]),
+                        "what": f"HDL-64E, along the real KITTI {s} ground truth"}  # fmt: skip
+    entries = {k: {"method": rows[k], "per_log": {}} for k in keys}
+    for k in keys:
+        for s in logs:
+            entries[k]["per_log"][s] = {
+                kk: v for kk, v in score_run(gts[s], runs[k][s]).items() if kk != "kitti"
+            }
+    for name, path in extra_logs.items():
+        gt = ground_truth(path, n)
+        described[name] = {"log": str(path), "ground_truth": True, "scans": len(gt),
+                           "length_m": path_length_m(gt), "what": EXTRA_LOG_NOTES[name],
+                           "recipe": EXTRA_LOGS[name]}  # fmt: skip
+        log.info("Table IV: %s (%d scans)", name, len(gt))
+        here = {}
+        for k in keys:
+            here[k] = run_row(args, k, path, n)
+            entries[k]["per_log"][name] = {
+                kk: v for kk, v in score_run(gt, here[k]).items() if kk != "kitti"
+            }
+        plot_logs(out_dir / f"log_{name}.png", gt, here, rows, name)
+    if args.real and REAL_CLIP.is_dir():
+        here = {k: run_row(args, k, REAL_CLIP, None) for k in keys}
+        ref = {r: here[r] for r in REFERENCE_ROWS if r in here and not isinstance(here[r], str)}
+        some = next((r for r in here.values() if not isinstance(r, str)), None)
+        described[REAL_NAME] = {
+            "log": str(REAL_CLIP), "ground_truth": False,
+            "scans": len(some.poses) if some else None,
+            "length_m": path_length_m(ref["e"].poses) if "e" in ref else None,
+            "what": "real HDL-64E scans of a KITTI raw city drive (KITTI folder, no IMU, no "
+            "ring field, no ground truth; length: small_gicp GICP's)",
+        }  # fmt: skip
+        for k in keys:
+            sc = score_run(None, here[k])
+            if "error" not in sc:
+                sc["vs"] = {r: frame_agreement(here[k].poses, ref[r].poses) for r in ref if r != k}
+            entries[k]["per_log"][REAL_NAME] = sc
+        plot_logs(out_dir / f"log_{REAL_NAME}.png", None, here, rows, REAL_NAME)
+    return described, entries
+
+
+def plot_logs(path: Path, gt: np.ndarray | None, runs: dict, rows: dict, title: str) -> None:
+    """Top view (LiDAR frame) of every row's trajectory on one log, over the ground truth, and
+    beside it each row's position error (no alignment) along the log."""
+    from cnnslam.evaluation.plots import _figure, save_png
+
+    fig = _figure((12.0, 5.0) if gt is not None else (7.0, 5.5))
+    ax = fig.add_subplot(1, 2 if gt is not None else 1, 1)
+    err_ax = fig.add_subplot(1, 2, 2) if gt is not None else None
+    for k, run in runs.items():
+        if isinstance(run, str) or not np.all(np.isfinite(run.poses[:, :3, 3])):
+            continue
+        label = f"({k}) {_short(rows[k])}"
+        (line,) = ax.plot(run.poses[:, 0, 3], run.poses[:, 1, 3], "-", lw=1.3, label=label)
+        if err_ax is not None and len(run.poses) == len(gt):
+            err = np.linalg.norm(run.poses[:, :3, 3] - gt[:, :3, 3], axis=1)
+            err_ax.plot(err, "-", lw=1.2, color=line.get_color(), label=label)
+    if gt is not None:
+        ax.plot(gt[:, 0, 3], gt[:, 1, 3], "k--", lw=1.2, label="ground truth")
+        err_ax.set_xlabel("scan")
+        err_ax.set_ylabel("position error [m] (no alignment)")
+        err_ax.grid(True, alpha=0.3)
+        err_ax.set_title(f"{title}: position error")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    ax.set_title(title)
+    save_png(fig, path)
+
+
+def _short(method: str) -> str:
+    return method.split(":")[0] if method.startswith("cnnslam") else method
 
 
 def table2(args, logs: dict[str, Path], gts: dict[str, np.ndarray]) -> tuple[dict, dict]:
@@ -631,6 +874,7 @@ def _ours(entry: dict, key: str) -> str:
 def markdown(r: dict) -> str:
     m = r["machine"]
     seqs = r["sequences"]
+    by = f"Produced by `{r['command']}` ({r['date']})."
     L = [
         "# cnnslam benchmark report",
         "",
@@ -684,6 +928,8 @@ def markdown(r: dict) -> str:
         "",
         "## Table I: number of previous frames N",
         "",
+        by,
+        "",
         "Errors, pooled KITTI metric on the test sequences. Ours: CNN-t with ground-truth "
         "rotations; CNN-R its rotations with ground-truth translations (t_err and r_err); CNN-Rt "
         "one network for both, each output scored with the other motion from ground truth. The "
@@ -731,6 +977,8 @@ def markdown(r: dict) -> str:
         "",
         "## Table II: window W of the rotation classifier",
         "",
+        by,
+        "",
     ]
     ours2 = r["table2"] or {}
     if ours2:
@@ -774,6 +1022,8 @@ def markdown(r: dict) -> str:
         "",
         "## Table III: odometry on the test sequences",
         "",
+        by,
+        "",
         "Ours: all rows measured in this run on the same scans. t_err % and r_err deg/100m: "
         "official KITTI metric (LiDAR frame); ATE: RMSE after SE(3) alignment; pooled "
         "t_err/r_err: the mean over all segments of all sequences (devkit), pooled ATE: RMSE over "
@@ -803,6 +1053,10 @@ def markdown(r: dict) -> str:
                 L.append(f"| ({key}) {e['method']} | not run ({why}) | {paper_t} | | | |")
                 continue
             q = e["pooled"] if c == "pooled" else e["per_sequence"][c]
+            if "error" in q or q.get("incomplete"):
+                why = q.get("error", "a sequence failed")
+                L.append(f"| ({key}) {e['method']} | failed: {why} | {paper_t} | | | |")
+                continue
             L.append(
                 f"| ({key}) {e['method']} | {_f(q['t_err_pct'])} | {paper_t} | "
                 f"{_f(q['r_err_deg_100m'], '.3f')} | {_f(q['ate_rmse_m'], '.3f')} | "
@@ -823,19 +1077,231 @@ def markdown(r: dict) -> str:
         for s, st in stage.items():
             L.append(f"- {s}: " + ", ".join(f"{k} {v:.2f}" for k, v in (st or {}).items()))
         L.append("")
+    if r.get("table4"):
+        L += table4_markdown(r, by)
     L += ["## Trajectories", ""]
     for s in seqs:
         L.append(
             " ".join(
-                f"![{s} {k}](traj_{s}_{k}.png)" for k, e in r["table3"].items() if e["available"]
+                f"![{s} {k}](traj_{s}_{k}.png)"
+                for k, e in r["table3"].items()
+                if e["available"] and "error" not in e["per_sequence"].get(s, {})
             )
         )
+    if r.get("table4"):
+        L += ["", "Table IV, every row on each log (top view, LiDAR frame):", ""]
+        L.append(" ".join(f"![{x}](log_{x}.png)" for x in r["logs"] if x not in seqs))
     L += [
         "",
         "Every figure is also in `report.json`; the estimated trajectories (KITTI format, LiDAR "
         "frame) are in `poses/SEQ_ROW.txt`.",
     ]
     return "\n".join(L) + "\n"
+
+
+def _cell(q: dict, key: str, spec: str) -> str:
+    if "error" in q:
+        return "failed"
+    return _f(q.get(key), spec)
+
+
+def _speed(q: dict) -> str:
+    """scans/s of a run; a mapper's with its rate without log reading and model loading."""
+    if "error" in q:
+        return "failed"
+    if q.get("processing_scans_per_s") is not None:
+        return f"{q['scans_per_s']:.1f} ({q['processing_scans_per_s']:.1f})"
+    return _f(q.get("scans_per_s"), ".1f")
+
+
+def table4_markdown(r: dict, by: str) -> list[str]:
+    """Table IV (every log: t_err, ATE, scans/s; the real clip against the references) and the
+    issue's targets read from it."""
+    logs, t4 = r["logs"], r["table4"]
+    seqs = list(r["sequences"])
+    sim = [x for x, d in logs.items() if d["ground_truth"]]
+    head = "| method | " + " | ".join(sim) + " |"
+    rule = "|---" * (len(sim) + 1) + "|"
+    L = [
+        "## Table IV: every log, registration-refined cnnslam map and the peers",
+        "",
+        by,
+        "",
+        "All rows in this run, on the same scans. Simulated logs (ground truth: the LiDAR's own "
+        "pose); the test sequences are those of Table III, the others 30 s drives of their own "
+        "(`--logs`, recipes in `EXTRA_LOGS` of tools/benchmark.py, fixed seeds):",
+        "",
+        "| log | scans | length m | what | median weakest / strongest translation information "
+        "(VGICP) |",
+        "|---|---|---|---|---|",
+    ]
+    vg = t4.get("i", {}).get("per_log", {})
+    for x, d in logs.items():
+        ratio = vg.get(x, {}).get("translation_information_ratio_median")
+        length = _f(d.get("length_m"), ".0f")
+        L.append(f"| {x} | {d.get('scans')} | {length} | {d['what']} | {_f(ratio, '.3f')} |")
+    pooled_head = f" pooled {', '.join(seqs)} |" if seqs else ""
+    L += [
+        "",
+        "### KITTI t_err % (LiDAR frame; segments of 100-800 m that fit the log)",
+        "",
+        head[:-1] + "|" + pooled_head,
+        rule + ("---|" if seqs else ""),
+    ]
+    for k, e in t4.items():
+        cells = [_cell(e["per_log"].get(x, {"error": "not run"}), "t_err_pct", ".2f") for x in sim]
+        pooled = r["table3"].get(k, {}).get("pooled", {}) if seqs else {}
+        tail = f" {_f(pooled.get('t_err_pct'))} |" if seqs else ""
+        L.append(f"| ({k}) {e['method']} | " + " | ".join(cells) + " |" + tail)
+    L += [
+        "",
+        "### ATE RMSE m (SE(3) alignment)",
+        "",
+        head,
+        rule,
+    ]
+    for k, e in t4.items():
+        cells = [_cell(e["per_log"].get(x, {"error": "not run"}), "ate_rmse_m", ".3f") for x in sim]
+        L.append(f"| ({k}) {e['method']} | " + " | ".join(cells) + " |")
+    every = list(logs)
+    L += [
+        "",
+        "### scans/s",
+        "",
+        "cnnslam map: end to end, log reading, model loading and map included (in brackets: "
+        "without log reading and model loading); peers: inside the peer, log reading left out. "
+        f"{r['machine']['threads']} threads each (GenZ-ICP's package runs on one).",
+        "",
+        "| method | " + " | ".join(every) + " |",
+        "|---" * (len(every) + 1) + "|",
+    ]
+    for k, e in t4.items():
+        cells = [_speed(e["per_log"].get(x, {"error": "not run"})) for x in every]
+        L.append(f"| ({k}) {e['method']} | " + " | ".join(cells) + " |")
+    if REAL_NAME in logs:
+        refs = [k for k in REFERENCE_ROWS if k in t4]
+        L += [
+            "",
+            f"### The real clip ({logs[REAL_NAME]['scans']} real HDL-64E scans, no ground truth)",
+            "",
+            "Per frame, the step of each row against the step of a reference on the same scans: "
+            "median of |t - t_ref| / |t_ref| (step vector) and of ||t| - |t_ref|| / |t_ref| "
+            "(step length), in %; path length over the reference's. "
+            f"`cnnslam map` runs with no config file ({logs[REAL_NAME]['log']}).",
+            "",
+            "| method | "
+            + " | ".join(f"vs ({k}) step % | vs ({k}) length % | path / ({k})'s" for k in refs)
+            + " | path m |",
+            "|---" * (3 * len(refs) + 2) + "|",
+        ]
+        for k, e in t4.items():
+            q = e["per_log"].get(REAL_NAME, {"error": "not run"})
+            if "error" in q:
+                L.append(f"| ({k}) {e['method']} | failed: {q['error']} |")
+                continue
+            cells = []
+            for ref in refs:
+                v = q.get("vs", {}).get(ref)
+                if v is None:
+                    cells += ["—", "—", "—"]
+                else:
+                    cells += [_f(v["median_step_pct"]), _f(v["median_length_pct"]),
+                              _f(v["path_ratio"], ".4f")]  # fmt: skip
+            L.append(f"| ({k}) {e['method']} | " + " | ".join(cells) + f" | {_f(q['path_m'])} |")
+    notes = []
+    for k, e in t4.items():
+        for x, q in e["per_log"].items():
+            if "error" in q:
+                notes.append(f"({k}) on {x} failed: `{q['error']}`")
+            for w in q.get("warnings") or []:
+                notes.append(f"({k}) on {x}: warning {w}")
+            if q.get("lost"):
+                notes.append(f"({k}) on {x}: {q['lost']} scans kept the constant-velocity guess")
+    if notes:
+        L += ["", "Notes of the runs:", "", *[f"- {x}" for x in notes]]
+    L += ["", *targets_markdown(r), ""]
+    return L
+
+
+def _t4(r: dict, key: str, log_name: str, what: str):
+    q = r["table4"].get(key, {}).get("per_log", {}).get(log_name, {})
+    return None if "error" in q else q.get(what)
+
+
+def _ratio(a, b) -> str:
+    return f"{a / b:.2f}x" if a is not None and b else "n/a"
+
+
+def targets_markdown(r: dict) -> list[str]:
+    """Issue 37's targets, each against the figures of Table IV (row b: cnnslam map)."""
+    L = [
+        "### Targets (issue 37) against these figures",
+        "",
+        "| target | figures | met |",
+        "|---|---|---|",
+    ]
+
+    def yes(ok) -> str:
+        return "n/a" if ok is None else ("yes" if ok else "**no**")
+
+    seqs = list(r["sequences"])
+    if seqs:
+        b = r["table3"].get("b", {}).get("pooled", {}).get("t_err_pct")
+        d = r["table3"].get("d", {}).get("pooled", {}).get("t_err_pct")
+        ok = None if b is None or d is None else b <= 0.5 * d
+        L.append(
+            f"| simulated {', '.join(seqs)}: pooled t_err <= half of KISS-ICP's "
+            f"| (b) {_f(b)} %, (d) KISS-ICP {_f(d)} % ({_ratio(b, d)}) | {yes(ok)} |"
+        )
+    if "tunnel" in r["logs"]:
+        b, d, h = (_t4(r, k, "tunnel", "t_err_pct") for k in ("b", "d", "h"))
+        ok = None if b is None else b <= 2.0 and all(x is None or x >= 3 * b for x in (d, h))
+        L.append(
+            f"| tunnel: t_err <= 2 %, KISS-ICP's and GenZ-ICP's several times larger "
+            f"| (b) {_f(b)} %, (d) {_f(d)} % ({_ratio(d, b)}), (h) {_f(h)} % ({_ratio(h, b)}) "
+            f"| {yes(ok)} |"
+        )
+    if "dropped" in r["logs"]:
+        b, d = (_t4(r, k, "dropped", "t_err_pct") for k in ("b", "d"))
+        ok = None if b is None else b <= 2.0
+        L.append(
+            f"| dropped sweeps: t_err <= 2 % (KISS-ICP's given) | (b) {_f(b)} %, "
+            f"(d) {_f(d)} % | {yes(ok)} |"
+        )
+    for x in ("vlp16", "vlp32c", "os1-64"):
+        if x in r["logs"]:
+            b = _t4(r, "b", x, "t_err_pct")
+            L.append(
+                f"| {x}: t_err <= 2 % with the defaults | (b) {_f(b)} % "
+                f"| {yes(None if b is None else b <= 2.0)} |"
+            )
+    if REAL_NAME in r["logs"]:
+        vs = _t4(r, "b", REAL_NAME, "vs") or {}
+        parts, oks = [], []
+        for ref in REFERENCE_ROWS:
+            v = vs.get(ref)
+            if v is None:
+                continue
+            parts.append(
+                f"vs ({ref}): step {_f(v['median_step_pct'])} %, path {_f(v['path_ratio'], '.4f')}"
+            )
+            oks.append(v["median_step_pct"] <= 2.0 and abs(v["path_ratio"] - 1.0) <= 0.01)
+        L.append(
+            "| real clip: per-frame median within 2 % of small_gicp and KISS-ICP, path within "
+            f"1 %, no config | (b) {'; '.join(parts) or 'n/a'} "
+            f"| {yes(all(oks) if oks else None)} |"
+        )
+    speeds = []
+    for x in r["logs"]:
+        b, d = _t4(r, "b", x, "scans_per_s"), _t4(r, "d", x, "scans_per_s")
+        if b is not None and d:
+            speeds.append(f"{x} {b / d:.2f}x")
+    L.append(
+        "| speed: cnnslam map end to end >= 1.5x KISS-ICP's scans/s (same log, same run) "
+        f"| (b) / (d) here: {', '.join(speeds) or 'n/a'} (tools/bench_pipeline.py measures it "
+        "on its own) | see bench_pipeline |"
+    )
+    return L
 
 
 def _json_default(o):
@@ -916,7 +1382,30 @@ def main() -> None:
     )
     ap.add_argument("--windows", type=int, nargs="+", default=[1, 3, 5], help="Table II windows W")
     ap.add_argument("--repeats", type=int, default=None, help="timed runs per Table I figure")
-    ap.add_argument("--no-peers", action="store_true", help="skip KISS-ICP and small_gicp")
+    ap.add_argument(
+        "--no-peers", action="store_true", help="skip KISS-ICP, GenZ-ICP and small_gicp"
+    )
+    ap.add_argument(
+        "--logs",
+        default=str(ROOT / "data" / "logs"),
+        help="folder of the Table IV logs (NAME.mcap + NAME.gt_kitti.txt); missing ones are "
+        "simulated there from their recipes (EXTRA_LOGS)",
+    )
+    ap.add_argument(
+        "--extra-logs",
+        nargs="*",
+        default=list(EXTRA_LOGS),
+        choices=list(EXTRA_LOGS),
+        metavar="NAME",
+        help=f"Table IV logs beyond the test sequences (default: all of {', '.join(EXTRA_LOGS)}; "
+        "none: give the option alone)",
+    )
+    ap.add_argument(
+        "--real",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help=f"Table IV on the real clip {REAL_CLIP} (where present)",
+    )
     ap.add_argument("--out", default=str(ROOT / "benchmarks"))
     ap.add_argument(
         "--rewrite-report",
@@ -935,6 +1424,11 @@ def main() -> None:
         write_report(report, out)
         print(f"rewrote {out / 'REPORT.md'} and report.json from {out / 'report.json'}")
         return
+    # What the command line named: only those reach `cnnslam map`'s config, so the mapper rows
+    # run the defaults (their per-sensor model choice included) unless told otherwise.
+    args.model_given = args.model is not None
+    args.rotation_model_given = args.rotation_model is not None
+    args.mirror_given = args.mirror is not None
     if args.max_scans is None and args.quick:
         args.max_scans = QUICK_SCANS
     if args.repeats is None:
