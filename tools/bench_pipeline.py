@@ -1,9 +1,16 @@
 # SPDX-License-Identifier: MIT
 """End-to-end speed of `cnnslam map` on a log, per stage, against KISS-ICP on the same scans.
 
-Target (issue): >= 20 scans/s end to end on 2 CPU cores for an HDL-64E log. `--memory` runs the
-mapper alone on a (long) log and reports the peak resident memory, sampled along the run too,
-so a growing map or graph shows up.
+    .venv/bin/python tools/bench_pipeline.py data/sim/08.mcap
+    .venv/bin/python tools/bench_pipeline.py ../shared/data/real_city_clip
+    .venv/bin/python tools/bench_pipeline.py LONG.mcap --memory
+
+Targets (issue 37): `cnnslam map` end to end >= 1.5x KISS-ICP's scans/s on the same log in the
+same run, on 2 CPU cores. KISS-ICP is timed twice: inside the peer (log reading left out, as
+the benchmark does) and end to end (the same reader decoding the scans, as the mapper's wall
+clock has it). `--memory` runs the mapper alone on a (long) log and reports the peak resident
+memory (target <= 3 GB for 4541 scans), sampled along the run too, so a growing map or graph
+shows up.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from cnnslam.config import load_config  # noqa: E402
 from cnnslam.pipeline import Mapper  # noqa: E402
 
 TARGET_SCANS_PER_S = 20.0
+TARGET_RATIO = 1.5  # cnnslam map end to end over KISS-ICP's scans/s (issue 37)
 NOT_PROCESSING = ("read", "load")  # I/O and one-off set-up inside the wall time
 OUTSIDE_WALL = ("write",)  # Mapper.run() stops its wall clock before writing the results
 
@@ -46,11 +54,15 @@ def run_mapper(
     config: str | None = None,
     threads: int | None = None,
     progress=None,
+    registration: bool | None = None,
 ):
     """Mapper(load_config(...), log, out).run(): the summary and the mapper (poses, stamps).
 
-    threads: torch threads of the mapper (None: the config's, 1 by default)."""
+    threads: torch threads of the mapper (None: the config's, 1 by default); registration:
+    odometry.registration (None: the config's)."""
     overrides = {"input": {"max_scans": max_scans}, "model": {}}
+    if registration is not None:
+        overrides["odometry"] = {"registration": registration}
     if threads is not None:
         overrides["model"]["threads"] = threads
     if model:
@@ -89,7 +101,13 @@ def bench_speed(args) -> None:
 
     with tempfile.TemporaryDirectory(prefix="cnnslam-bench-") as out:
         summary, mapper = run_mapper(
-            args.log, out, args.max_scans, args.model, args.config, args.torch_threads
+            args.log,
+            out,
+            args.max_scans,
+            args.model,
+            args.config,
+            args.torch_threads,
+            registration=args.registration,
         )
     e2e = summary.scans / mapper.elapsed_s
     proc = processing_scans_per_s(summary)
@@ -106,14 +124,20 @@ def bench_speed(args) -> None:
     print(stage_table(summary))
     if args.no_peer:
         return
+    t0 = time.perf_counter()
     kiss = run_kiss_icp(args.log, max_scans=summary.scans, threads=args.threads)
+    kiss_e2e = kiss.scans / (time.perf_counter() - t0)
     print(
-        f"KISS-ICP on the same {kiss.scans} scans: {kiss.scans_per_s:.1f} scans/s "
-        f"({kiss.seconds:.2f} s, log reading left out)"
+        f"KISS-ICP on the same {kiss.scans} scans: {kiss.scans_per_s:.1f} scans/s inside the "
+        f"peer ({kiss.seconds:.2f} s, log reading left out), {kiss_e2e:.1f} scans/s end to end "
+        "(the log read and decoded by cnnslam's reader)"
     )
+    ratio = e2e / kiss.scans_per_s
     print(
-        f"ratio cnnslam / KISS-ICP: {e2e / kiss.scans_per_s:.2f} end to end, "
-        f"{proc / kiss.scans_per_s:.2f} without I/O"
+        f"ratio cnnslam / KISS-ICP: {ratio:.2f} end to end over KISS-ICP inside "
+        f"(target >= {TARGET_RATIO:g}: {'met' if ratio >= TARGET_RATIO else 'not met'}), "
+        f"{e2e / kiss_e2e:.2f} end to end over end to end, "
+        f"{proc / kiss.scans_per_s:.2f} without I/O over KISS-ICP inside"
     )
 
 
@@ -129,7 +153,14 @@ def bench_memory(args) -> None:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="cnnslam-mem-") as out:
         summary, _ = run_mapper(
-            args.log, out, args.max_scans, args.model, args.config, args.torch_threads, progress
+            args.log,
+            out,
+            args.max_scans,
+            args.model,
+            args.config,
+            args.torch_threads,
+            progress,
+            registration=args.registration,
         )
     wall = time.perf_counter() - t0
     for i, mib in samples:
@@ -157,6 +188,12 @@ def main() -> None:
         "--torch-threads", type=int, default=None, help="mapper's torch threads (default: config)"
     )
     ap.add_argument("--no-peer", action="store_true", help="skip KISS-ICP")
+    ap.add_argument(
+        "--registration",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="odometry.registration (default: the config's, on)",
+    )
     ap.add_argument("--memory", action="store_true", help="peak RSS of the mapper alone")
     ap.add_argument("--sample-every", type=int, default=50, help="--memory: RSS every k scans")
     args = ap.parse_args()
