@@ -506,7 +506,23 @@ def machine() -> dict:
         "versions": versions,
         "threads": THREADS,
         "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+        "code": code_state(),
     }
+
+
+def code_state() -> dict:
+    """The commit the run measured and the files it ran with uncommitted changes."""
+    import subprocess
+
+    def git(*a: str) -> str:
+        try:
+            r = subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=30)
+            return r.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    changed = [line[3:] for line in git("status", "--porcelain", "--", "cnnslam").splitlines()]
+    return {"commit": git("rev-parse", "--short", "HEAD"), "uncommitted": changed}
 
 
 def run_benchmark(args) -> dict:
@@ -889,6 +905,12 @@ def markdown(r: dict) -> str:
         f"torch and peers on {m['threads']} threads; Python {m['python']}; load average at the "
         f"start {', '.join(f'{x:.1f}' for x in m.get('load_average_at_start') or [])}",
         "- Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
+        f"- Code: commit {m.get('code', {}).get('commit', '?')}"
+        + (
+            "; with uncommitted changes to " + ", ".join(m["code"]["uncommitted"])
+            if m.get("code", {}).get("uncommitted")
+            else ""
+        ),
         f"- Wall time of the whole benchmark: {r['wall_s']:.0f} s",
         "- CNN estimates (every table): "
         + (
@@ -900,7 +922,8 @@ def markdown(r: dict) -> str:
         "",
         "**The paper's figures are on real KITTI (camera-frame ground truth, real Velodyne scans); "
         "ours are on the simulated KITTI-like suite in `data/sim` "
-        "(ray-cast HDL-64E, 100 Hz IMU).** "
+        "(ray-cast HDL-64E, 100 Hz IMU), and in Table IV on more simulated logs and a real "
+        "clip.** "
         "They are printed side by side, labelled *paper (real KITTI)* and *ours (simulated)*, and "
         "are not directly comparable.",
         "",
