@@ -68,7 +68,7 @@ class OracleTranslations:
         return None if self.n == 1 else (self.steps[self.n - 2], np.eye(3) * 0.02**2)
 
 
-def _map(monkeypatch, log, gt, out, loops=None):
+def _map(monkeypatch, log, gt, out, loops=None, graph=None):
     """cnnslam map on the CNN + IMU path with a heading drift: every IMU rotation turned by
     YAW_DRIFT_DEG, as an uncalibrated gyro bias would."""
 
@@ -79,7 +79,7 @@ def _map(monkeypatch, log, gt, out, loops=None):
     monkeypatch.setattr(ImuRotations, "between", drifting)
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
-    overrides = {"odometry": {"registration": False}, "loops": loops or {}}
+    overrides = {"odometry": {"registration": False}, "loops": loops or {}, "graph": graph or {}}
     summary = Mapper(load_config(None, overrides), log, out).run()
     return summary, read_kitti_poses(out / "poses_kitti.txt")
 
@@ -207,3 +207,12 @@ def test_local_maps_cut_the_path_and_sit_in_their_first_scan():
     ]  # fmt: skip
     for m in maps:
         np.testing.assert_allclose(m.xyz, wall - [m.first, 0.0, 0.0], atol=0.005)
+
+
+def test_incremental_mode_closes_the_loop_too(square, tmp_path, monkeypatch):
+    """iSAM2 takes the loop factors with its next update, and the batch polish that follows
+    lands where batch mode does."""
+    log, gt = square
+    summary, on = _map(monkeypatch, log, gt, tmp_path, graph={"mode": "incremental"})
+    assert summary.loops["accepted"] >= 1
+    assert np.linalg.norm(on[-1, :3, 3] - gt[-1, :3, 3]) < 0.08
