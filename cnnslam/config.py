@@ -185,7 +185,7 @@ class LoopsConfig(_Section):
         0.4, "fraction of the smaller local map matched after registration, at least"
     )
     drift_fraction: float = _opt(
-        0.05, "drift budget: the odometry may be off by this fraction of the path between ends"
+        0.03, "drift budget: the odometry may be off by this fraction of the path between ends"
     )
     drift_base_m: float = _opt(1.0, "m, drift budget at any path length")
     drift_deg_per_100m: float = _opt(1.0, "deg per 100 m of path, heading drift budget")

@@ -139,7 +139,7 @@ class LoopCloser:
         max_iterations: int = 30,
         num_neighbors: int = 10,
         min_overlap: float = 0.4,
-        drift_fraction: float = 0.05,
+        drift_fraction: float = 0.03,
         drift_base_m: float = 1.0,
         drift_deg_per_100m: float = 1.0,
         drift_base_deg: float = 2.0,
