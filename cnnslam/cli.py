@@ -150,7 +150,10 @@ def info(
 def simulate(
     output: Annotated[Path, typer.Option("-o", "--output", help="MCAP log to write.")],
     world: Annotated[
-        str, typer.Option(help="urban | highway | country | tunnel (smooth, straight)")
+        str,
+        typer.Option(
+            help="urban | highway | country | tunnel (smooth, straight) | blocks (alike, repeated)"
+        ),
     ] = "urban",
     sensor: Annotated[
         str, typer.Option(help="hdl64e | vlp16 | vlp32c | os1-64 | os1-128")

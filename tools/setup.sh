@@ -25,6 +25,6 @@ fi
 # The CPU build of torch first: a plain `torch` requirement would pull a multi-GB CUDA build.
 .venv/bin/python -m pip install -q "torch==2.13.0" 2>&1 | grep -v '^WARNING: Location' || true
 .venv/bin/python -m pip install -q -e ".[${EXTRAS}]" 2>&1 | grep -v '^WARNING: Location' || true
-.venv/bin/python -c "import cnnslam, torch, gtsam, open3d, mcap" || { echo "setup: import check failed" >&2; exit 1; }
+.venv/bin/python -c "import cnnslam, torch, gtsam, open3d, mcap, small_gicp, map_closures" || { echo "setup: import check failed" >&2; exit 1; }
 touch .venv/.setup-done
 echo "setup: .venv ready (torch $(.venv/bin/python -c 'import torch; print(torch.__version__)'))"
