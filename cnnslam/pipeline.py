@@ -208,7 +208,9 @@ class Mapper:
 
     def _run_odometry(self) -> None:
         """The one pass over the log: each scan's step, and its sweep kept for the map."""
-        keeper = _MapKeeper(self) if self.config.output.write_map else None
+        # The kept sweeps make the map and the local maps of loop closure.
+        keep = self.config.output.write_map or self.config.loops.enabled
+        keeper = _MapKeeper(self) if keep else None
         self._store = keeper.store if keeper else None
         try:
             for scan in self._timed_iter(self._scans(), "read"):
@@ -281,9 +283,6 @@ class Mapper:
         cfg = self.config.loops
         if not cfg.enabled:
             return
-        if self._store is None:
-            self._warn("no loop closure: it needs the kept sweeps (output.write_map: true)")
-            return
         from cnnslam.loops import loop_closer, write_loops_csv
 
         with self.timer("loops"):
@@ -310,6 +309,9 @@ class Mapper:
     def _build_map(self) -> None:
         """The kept sweeps moved by their optimised poses into the voxel map."""
         if self._store is None:
+            return
+        if not self.config.output.write_map:  # kept for loop closure only
+            self._store.close()
             return
         self.voxel_map = voxel_map(self.config.mapping)
         try:
