@@ -51,10 +51,10 @@ class ModelConfig(_Section):
     mirror_average: bool = _opt(
         False, "each estimate the mean over the scans and their mirror image (2x CNN time)"
     )
-    refine: bool | None = _opt(
-        None,
-        "second CNN-t pass on the older frames warped by the first estimate; null: on for the "
-        "pure CNN + IMU path, off when registration refines each step",
+    refine: bool = _opt(
+        True,
+        "second CNN-t pass on the older frames warped by the first estimate; with registration "
+        "only on the steps it cannot fix (degenerate or rejected)",
     )
     refine_checkpoint: str | None = _opt(None, "refining CNN-t; null: the shipped cnn_t_refine.pt")
 

@@ -95,8 +95,10 @@ class Odometry:
         with self.timer("rotation"):
             R, R_cov, source = self.rotations.between(self.stamps_ns[-1], scan.stamp_ns)
         if self.refiner is not None and self._cnn_step:
-            with self.timer("refine"):
-                t = self._refined(t, R)
+            self._steps.append(make_pose(R, t))
+            if self.registration is None:  # registered steps refine only where geometry fails
+                with self.timer("refine"):
+                    t = self._refined(t)
         prediction = make_pose(R, t)
         guess = self.pose @ prediction
         # Register: the sweep de-skewed by the prediction, against the local map
@@ -109,6 +111,10 @@ class Odometry:
                 registered = self.registration.register(xyz, guess)
             if registered is None and self.registration.last_rejection:
                 self.warn(f"registration rejected ({self.registration.last_rejection})")
+            if (registered is None or registered.degenerate) and self._steps and self._cnn_step:
+                with self.timer("refine"):  # the CNN-t holds this step: its best reading
+                    t = self._refined(t)
+                prediction = make_pose(R, t)
         # Factors: CNN-t, rotation, registration, gravity (and the full IMU when asked)
         with self.timer("graph"):
             motion = prediction
@@ -163,12 +169,11 @@ class Odometry:
         scale = dt_s / self._last_dt_s
         return self._motion[:3, 3] * scale, self.fallback_cov * max(scale, 1.0) ** 2
 
-    def _refined(self, t: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """The translation refined on the older frames warped by the estimates (the refining
-        CNN-t); the first N - 1 steps keep the first pass's."""
+    def _refined(self, t: np.ndarray) -> np.ndarray:
+        """The newest step's translation refined on the older frames warped by the estimates
+        (the refining CNN-t); the first N - 1 steps keep the first pass's."""
         from cnnslam.nn.models import refine_translations
 
-        self._steps.append(make_pose(R, t))
         n = self.refiner.n_previous
         frames = self.rotations.recent_images(n + 1)
         if len(self._steps) < n or len(frames) < n + 1:
@@ -333,13 +338,12 @@ def translation_model(cfg):
     return TranslationModel.load(path, threads=cfg.threads, mirror=cfg.mirror_average)
 
 
-def translation_refiner(cfg, first, registration: bool = False):
-    """The refining CNN-t of a ModelConfig (None when model.refine is off, or unset and the
-    steps are registered: there its 35 ms a scan move the result by millimetres); it must
-    encode the scans as the first pass does, since it reads the same matrices warped."""
+def translation_refiner(cfg, first):
+    """The refining CNN-t of a ModelConfig (None when model.refine is off); it must encode the
+    scans as the first pass does, since it reads the same matrices warped."""
     from cnnslam.nn.models import TranslationModel
 
-    if not (cfg.refine if cfg.refine is not None else not registration):
+    if not cfg.refine:
         return None
     off = ", or model.refine: false"
     path = _checkpoint(

@@ -179,9 +179,7 @@ class Mapper:
         with self.timer("load"):
             self.graph = pose_graph(cfg.graph, cfg.imu)
             self.translation_model = odometry.translation_model(cfg.model)
-            self.refiner = odometry.translation_refiner(
-                cfg.model, self.translation_model, cfg.odometry.registration
-            )
+            self.refiner = odometry.translation_refiner(cfg.model, self.translation_model)
             imu = imu_rotations(cfg.imu, self.imu, cfg.odometry.rotation_sigma_floor_rad)
             networks = odometry.NetworkRotations(
                 cfg.model.rotation_checkpoint, cfg.model.rotation_classifiers, cfg.model.threads

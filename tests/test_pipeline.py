@@ -158,10 +158,6 @@ def test_refiner_checkpoints_are_checked_against_the_translation_model(tmp_path)
         odometry.translation_refiner(load_config(None, {"model": {"refine": False}}).model, first)
         is None
     )
-    # Unset: on for the pure CNN + IMU path, off where registration refines each step.
-    assert odometry.translation_refiner(load_config(None, {}).model, first, True) is None
-    on = load_config(None, {"model": {"refine": True}}).model
-    assert odometry.translation_refiner(on, first, True) is not None
     shipped = odometry.translation_refiner(load_config(None, {}).model, first)
     assert shipped.settings == first.settings and shipped.n_previous == first.n_previous
     first.settings = type(first.settings)(n_rings=16)
