@@ -646,6 +646,8 @@ def run_benchmark(args) -> dict:
     for s in logs:
         report["sequences"][s]["segments"] = report["table3"]["a"]["per_sequence"][s]["segments"]
     report["wall_s"] = round(time.perf_counter() - t_start, 1)
+    if hasattr(os, "getloadavg"):
+        report["machine"]["load_average_at_end"] = list(os.getloadavg())
     return report
 
 
@@ -887,6 +889,22 @@ def _ours(entry: dict, key: str) -> str:
     return _f(entry.get(key), ".2f") if entry else "—"
 
 
+def shared_machine_note(m: dict) -> list[str]:
+    """A line where other jobs loaded the machine beyond its cores during the run."""
+    loads = [x[0] for x in (m.get("load_average_at_start"), m.get("load_average_at_end")) if x]
+    cores = m.get("usable_cores") or m.get("nproc") or 1
+    if not loads or max(loads) <= cores:
+        return []
+    end = m.get("load_average_at_end")
+    return [
+        f"- **Shared machine**: 1-minute load average {m['load_average_at_start'][0]:.1f} at the "
+        "start" + (f", {end[0]:.1f} at the end" if end else "") + f", on {cores} usable cores: "
+        "other jobs ran beside the benchmark, so its timings (Table I's ms, every scans/s) are "
+        "slower than on an idle machine and compare only within this run; the errors do not "
+        "depend on it."
+    ]
+
+
 def markdown(r: dict) -> str:
     m = r["machine"]
     seqs = r["sequences"]
@@ -912,6 +930,7 @@ def markdown(r: dict) -> str:
             else ""
         ),
         f"- Wall time of the whole benchmark: {r['wall_s']:.0f} s",
+        *shared_machine_note(m),
         "- CNN estimates (every table): "
         + (
             "the mean of the network on the scans and on their mirror image "
