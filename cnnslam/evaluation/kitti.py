@@ -127,7 +127,7 @@ def sequence_segments(
     )
 
 
-def _table(
+def binned_errors(
     segments: np.ndarray, column: int, centres: Sequence[float], half_width: float
 ) -> dict[float, tuple[float, float, int]]:
     """Mean (t_err %, r_err deg/100m, count) of segments near each centre (saveErrorPlots)."""
@@ -157,8 +157,8 @@ def result_from_segments(
         t_err_pct=t_err,
         r_err_deg_100m=r_err,
         segments=segments,
-        per_length=_table(segments, SEG_LEN, lengths_m, 1.0),  # devkit: |len - L| < 1
-        per_speed=_table(segments, SEG_SPEED, SPEED_BINS_M_S, SPEED_HALF_WIDTH_M_S),
+        per_length=binned_errors(segments, SEG_LEN, lengths_m, 1.0),  # devkit: |len - L| < 1
+        per_speed=binned_errors(segments, SEG_SPEED, SPEED_BINS_M_S, SPEED_HALF_WIDTH_M_S),
     )
 
 

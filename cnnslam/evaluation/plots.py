@@ -8,7 +8,6 @@ lengths fitted to it instead, and says so in the plot's title and in the notes r
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -16,16 +15,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cnnslam.evaluation.kitti import (
-    MIN_SEGMENTS_PER_BIN,
-    RAD_PER_M_TO_DEG_PER_100M,
     SEG_LEN,
-    SEG_R_ERR,
     SEG_SPEED,
-    SEG_T_ERR,
     SEGMENT_LENGTHS_M,
     SPEED_BINS_M_S,
     SPEED_HALF_WIDTH_M_S,
     KittiResult,
+    binned_errors,
     sequence_segments,
     trajectory_distances,
 )
@@ -100,20 +96,6 @@ def plot_trajectory(
     return save_png(fig, path)
 
 
-def _binned(segments: np.ndarray, column: int, centres: Sequence[float], half: float) -> Table:
-    """Mean errors of the segments within half of each centre, where enough of them are."""
-    table = {}
-    for c in centres:
-        sel = segments[np.abs(segments[:, column] - c) < half]
-        if len(sel) >= MIN_SEGMENTS_PER_BIN:
-            table[float(c)] = (
-                float(sel[:, SEG_T_ERR].mean() * 100.0),
-                float(sel[:, SEG_R_ERR].mean() * RAD_PER_M_TO_DEG_PER_100M),
-                int(len(sel)),
-            )
-    return table
-
-
 def _fitted_lengths(drive_m: float) -> list[float]:
     """FITTED_LENGTHS segment lengths from 10 % to 80 % of the drive, two significant digits."""
     raw = np.linspace(0.1, 0.8, FITTED_LENGTHS) * drive_m
@@ -123,14 +105,14 @@ def _fitted_lengths(drive_m: float) -> list[float]:
 def _speed_table(segments: np.ndarray) -> Table:
     """The devkit's 2 m/s speed bins, or, where the drive's speeds fill fewer than two of them,
     bins fitted to the range of its segments' speeds."""
-    table = _binned(segments, SEG_SPEED, SPEED_BINS_M_S, SPEED_HALF_WIDTH_M_S)
+    table = binned_errors(segments, SEG_SPEED, SPEED_BINS_M_S, SPEED_HALF_WIDTH_M_S)
     if len(table) >= MIN_CURVE_BINS or not len(segments):
         return table
     lo, hi = float(segments[:, SEG_SPEED].min()), float(segments[:, SEG_SPEED].max())
     if hi - lo < 1e-3 * max(hi, 1.0):  # one speed: a curve against speed has no meaning
         return table
     centres = np.linspace(lo, hi, FITTED_SPEED_BINS)
-    return _binned(segments, SEG_SPEED, centres, 0.5 * (centres[1] - centres[0]) * 1.0001)
+    return binned_errors(segments, SEG_SPEED, centres, 0.5 * (centres[1] - centres[0]) * 1.0001)
 
 
 def error_curves(gt: np.ndarray, est: np.ndarray, result: KittiResult) -> ErrorCurves:
@@ -152,7 +134,7 @@ def _fitted_curves(gt: np.ndarray, est: np.ndarray) -> ErrorCurves:
     lengths = _fitted_lengths(drive_m)
     segments = sequence_segments(gt, est, lengths, step_frames=1) if lengths else np.zeros((0, 5))
     curves = ErrorCurves(
-        per_length=_binned(segments, SEG_LEN, lengths, 1e-6 * max(drive_m, 1.0)),
+        per_length=binned_errors(segments, SEG_LEN, lengths, 1e-6 * max(drive_m, 1.0)),
         per_speed=_speed_table(segments),
     )
     if len(curves.per_length) < MIN_CURVE_BINS:
