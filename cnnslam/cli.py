@@ -133,14 +133,22 @@ def _check_file_output(path: Path) -> None:
 
 @app.command()
 def info(
-    log: Annotated[Path, typer.Argument(help="MCAP file, rosbag2 folder or KITTI sequence.")],
+    log: Annotated[
+        Path, typer.Argument(help="MCAP file, rosbag2 folder, KITTI sequence or checkpoint (.pt).")
+    ],
     lidar_topic: LidarTopic = None,
     imu_topic: ImuTopic = None,
     gt_topic: GtTopic = None,
 ) -> None:
-    """Print topics, message counts, duration, rates, fields and points per scan of a log."""
+    """Print topics, message counts, duration, rates, fields and points per scan of a log, or
+    what a model checkpoint (.pt) holds and what it was trained or adapted on."""
     from cnnslam.io.info import format_info, log_info
 
+    if log.suffix == ".pt":
+        from cnnslam.nn.checkpoint import describe
+
+        typer.echo(describe(log))
+        return
     typer.echo(
         format_info(log_info(log, lidar_topic=lidar_topic, imu_topic=imu_topic, gt_topic=gt_topic))
     )
@@ -173,6 +181,10 @@ def simulate(
     drop_every: Annotated[
         int, typer.Option(help="Every n-th sweep missing from the log (0: none).")
     ] = 0,
+    mount_height: Annotated[
+        float | None,
+        typer.Option(help="Sensor height above the road in m (default: 1.73, the KITTI car's)."),
+    ] = None,
     seed: Annotated[int, typer.Option(help="Random seed: same seed, same bytes.")] = 0,
 ) -> None:
     """Write a simulated LiDAR + IMU log with ground truth (LOG.gt_kitti.txt beside it)."""
@@ -195,6 +207,7 @@ def simulate(
             max_scans=max_scans,
             convoy=convoy,
             drop_every=drop_every,
+            mount_height_m=mount_height,
             progress=bar,
         )
     finally:
@@ -322,6 +335,59 @@ def map_(
     finally:
         bar.close()
     typer.echo(summary.format())
+
+
+@app.command()
+def adapt(
+    logs: Annotated[
+        list[Path],
+        typer.Argument(
+            help="The sensor's own logs (MCAP, rosbag2, KITTI); no ground truth needed."
+        ),
+    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Adapted CNN-t checkpoint (.pt).")],
+    minutes: Annotated[
+        float, typer.Option(help="Training time budget (CNN-t and its refiner), in minutes.")
+    ] = 10.0,
+    config: Annotated[
+        Path | None, typer.Option(help="YAML the logs are mapped with (topics, sensor...).")
+    ] = None,
+    from_: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--from", help="A results folder of `cnnslam map` per log, reused instead of mapping."
+        ),
+    ] = None,
+    work: Annotated[
+        Path | None,
+        typer.Option(
+            help="Work folder (maps, encodings, training); default OUTPUT.work beside it."
+        ),
+    ] = None,
+    holdout: Annotated[
+        float, typer.Option(help="Share of each log (its end) held out to measure the gain.")
+    ] = 0.2,
+    refiner: Annotated[bool, typer.Option(help="Also adapt the refining CNN-t.")] = True,
+) -> None:
+    """Fine-tune the CNN-t on your own logs: each is mapped with the registration-refined
+    odometry, whose poses are the labels. Run the same command again to resume."""
+    from cnnslam.config import load_config
+    from cnnslam.training.adapt import adapt as run_adapt
+
+    _check_file_output(output)
+    result = run_adapt(
+        logs,
+        output,
+        minutes=minutes,
+        map_config=load_config(config),
+        from_dirs=from_,
+        work_dir=work,
+        holdout=holdout,
+        refiner=refiner,
+        progress=_progress,
+    )
+    typer.echo(result.format())
+    typer.echo(f"use it with: cnnslam map LOG -o OUT/ --model {output}")
 
 
 @app.command("eval")

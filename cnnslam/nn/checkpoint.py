@@ -147,3 +147,50 @@ def load_network(path: str | Path) -> tuple[nn.Module, Checkpoint]:
     net = build_network(ckpt.net_config)
     load_weights(net, ckpt.state_dict, str(path))
     return net.eval(), ckpt
+
+
+def describe(path: str | Path) -> str:
+    """A few lines on a checkpoint: its network, encoder, training and `cnnslam adapt` record."""
+    ckpt = load_checkpoint(path)
+    n, e, meta = ckpt.net_config, ckpt.encoder, ckpt.meta
+    lines = [
+        f"Checkpoint: {path}",
+        f"Network:    CNN-{n.get('kind')}"
+        + (f", N = {n['n_previous']} previous frames" if "n_previous" in n else "")
+        + f", {sum(v.numel() for v in ckpt.state_dict.values()):,} weights",
+        f"Encoder:    {e.get('n_rings')} rings x {round(360 / e.get('resolution_deg', 1.0))} "
+        f"cones (R = {e.get('resolution_deg')} deg), height / {e.get('height_norm_m')} m",
+    ]
+    rec = meta.get("adapted")
+    if isinstance(rec, dict) and not rec.get("first_pass"):
+        logs = rec.get("logs") or []
+        lines.append(
+            f"Adapted:    {rec.get('created', '?')} from {rec.get('base', '?')} on {len(logs)} "
+            f"log(s), {rec.get('n_rings')} beams ({', '.join(rec.get('sensor') or [])}), "
+            f"{rec.get('minutes', 0):.1f} min of training"
+        )
+        for x in logs:
+            lines.append(
+                f"            {x['name']}: {x['frames']} frames, {x['trained']} trained on, "
+                f"{x['held_out']} held out"
+            )
+        h = rec.get("held_out") or {}
+        b, a = h.get("before") or {}, h.get("after") or {}
+        if b and a:
+            lines.append(
+                f"Held out:   {h.get('frames')} frames, per-frame CNN-t error median "
+                f"{b['median_pct']:.1f} % -> {a['median_pct']:.1f} %, mean {b['mean_m']:.3f} -> "
+                f"{a['mean_m']:.3f} m (before: {b['model']})"
+            )
+        if rec.get("refiner_of"):
+            lines.append(f"Refiner of: {rec['refiner_of']}")
+        elif "refiner" in rec:
+            lines.append(f"Refiner:    {rec['refiner'] or 'none (map runs without one)'}")
+    else:
+        tc = meta.get("train_config") or {}
+        data = tc.get("data") or {}
+        lines.append(
+            f"Trained:    {meta.get('epoch', '?')} epochs on {len(data.get('train') or [])} "
+            f"data entries under {data.get('root', '?')} (the simulator's drives)"
+        )
+    return "\n".join(lines)

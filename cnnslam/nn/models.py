@@ -60,6 +60,8 @@ class _RegressionModel:
         self._mirror_sign = torch.tensor(MIRROR_SIGN[OUTPUTS[kind]], dtype=torch.float32)
         self._cache: collections.deque = collections.deque(maxlen=net.config.n_previous + 1)
         self.warp_by_elevation = False  # a refiner's warp (Encoder.warp), from its training
+        self.path: Path | None = None  # the checkpoint file, when loaded from one
+        self.adapted: dict | None = None  # `cnnslam adapt`'s record of a checkpoint it wrote
 
     @classmethod
     def load(cls, path: str | Path, threads: int | None = None, mirror: bool = False):
@@ -68,6 +70,9 @@ class _RegressionModel:
         model = cls(net, ckpt.encoder, threads, mirror)
         data = (ckpt.meta.get("train_config") or {}).get("data") or {}
         model.warp_by_elevation = data.get("refine_warp", "ring") == "elevation"
+        model.path = Path(path)
+        adapted = ckpt.meta.get("adapted")
+        model.adapted = adapted if isinstance(adapted, dict) else None
         return model
 
     @property

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -54,9 +55,14 @@ class _Drive:
         climb_mps: float = 0.0,
         convoy: int = 0,
         hill_grade: float = 0.0,
+        mount_height_m: float | None = None,
     ) -> None:
         check_world(world)
         model = get_sensor(sensor)
+        if mount_height_m is not None:
+            if not 0.3 <= mount_height_m <= 5.0:
+                raise SimulationError(f"mount height must be 0.3..5 m, got {mount_height_m}")
+            model = replace(model, mount_height_m=float(mount_height_m))
         self.grade = get_imu_grade(imu_grade)
         if seconds is not None and trajectory is not None:
             raise SimulationError("give either --seconds or --trajectory, not both")
@@ -149,6 +155,7 @@ def simulate_log(
     convoy: int = 0,
     hill_grade: float = 0.0,
     drop_every: int = 0,
+    mount_height_m: float | None = None,
 ) -> dict:
     """Simulate LiDAR scans, 100 Hz IMU and ground truth into out_path; returns a summary.
 
@@ -161,12 +168,13 @@ def simulate_log(
     steady rate of up to this many m/s (seeded; the world's road follows it where the car
     moves); convoy: this many more cars keep pace with the sensor, ahead, behind or beside it
     (world.Traffic); hill_grade: the path runs over seeded hills of up to this grade, the car
-    pitched along its road (Trajectory.hilly).
+    pitched along its road (Trajectory.hilly); mount_height_m: the sensor's height above the road
+    (None: the sensor model's, 1.73 m as on the KITTI car).
     """
     drive = _Drive(
         world, sensor, imu_grade, seconds, trajectory, seed, moving_objects, max_scans,
         T_lidar_imu, distortion, noise, start_scan, mount_tilt_deg, drive_style, climb_mps, convoy,
-        hill_grade,
+        hill_grade, mount_height_m,
     )  # fmt: skip
     if drop_every < 0 or drop_every == 1:
         raise SimulationError(f"drop_every must be 0 (none) or >= 2, got {drop_every}")
@@ -221,6 +229,7 @@ def simulate_log(
         "distance_m": drive.distance_m(),
         "world": world,
         "sensor": model.name,
+        "mount_height_m": model.mount_height_m,
         "imu_grade": grade.name,
         "seed": seed,
         "trajectory": None if trajectory is None else str(trajectory),
