@@ -141,3 +141,20 @@ def test_cli_adapt_and_info(vlp16_log, tmp_path, monkeypatch):
     assert r.exit_code == 0 and "16 beams" in r.output and "Held out:   14 frames" in r.output
     meta = json.loads(json.dumps(load_checkpoint(tmp_path / "m.pt").meta))  # plain JSON
     assert meta["adapted"]["minutes"] > 0
+
+
+def test_a_log_without_labels_is_mapped_and_a_16_beam_head_starts_from_the_shipped_cnn(
+    vlp16_log, tmp_path, caplog
+):
+    # No results folder: adapt maps the log itself (registration-refined) for its labels. No
+    # shipped CNN-t reads 16 beams, so the head is new and "before" is constant velocity.
+    out = tmp_path / "v16.pt"
+    result = adapt([vlp16_log], out, minutes=5.0, max_epochs=1)
+    maps = list((tmp_path / "v16.pt.work" / "maps").glob("drive-*/poses_tum.txt"))
+    assert len(maps) == 1 and result.refiner is None
+    assert result.held_out["before"]["model"] == "constant velocity"
+    rec = load_checkpoint(out).meta["adapted"]
+    assert rec["n_rings"] == 16 and rec["base"] == "cnn_t.pt"
+    caplog.set_level("INFO")
+    adapt([vlp16_log], out, minutes=5.0, max_epochs=1)
+    assert any("reusing" in m for m in caplog.messages)  # the mapped labels, not a new map
