@@ -296,7 +296,7 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
         m = json.loads(meta_path.read_text())
         return _Drive(path, train_stem, held_stem, m["n_rings"], n, held, m["sensor"])
     stem.parent.mkdir(parents=True, exist_ok=True)
-    index = {int(s): k for k, s in enumerate(stamps)}
+    order = np.argsort(stamps)
     c = cfg.input
     reader = open_log(path, lidar_topic=c.lidar_topic, imu_topic=c.imu_topic, gt_topic=c.gt_topic)
     fill = RingFiller(c.sensor)
@@ -305,8 +305,8 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
     bar = progress(f"encode {path.name}") if progress else None
     try:
         for scan in reader:
-            k = index.get(int(scan.stamp_ns))
-            if k is None or len(scan) < c.min_points_per_scan:
+            k = _label_of(int(scan.stamp_ns), stamps, order)
+            if k is None or found[k] or len(scan) < c.min_points_per_scan:
                 continue
             scan = fill(scan)
             if enc is None:
@@ -345,6 +345,14 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
     log.info("encoded %s: %d frames (%d held out) in %s", path.name, n, held, stem.parent)
     return _Drive(path, train_stem, held_stem, enc.n_rings, n, held,
                   f"{enc.n_rings} beams, rings from {sensor}")  # fmt: skip
+
+
+def _label_of(stamp_ns: int, stamps: np.ndarray, order: np.ndarray) -> int | None:
+    """The label whose stamp is within 1 ms of a scan's (TUM files hold seconds as text)."""
+    j = int(np.searchsorted(stamps[order], stamp_ns))
+    near = [order[i] for i in (j - 1, j) if 0 <= i < len(order)]
+    k = min(near, key=lambda i: abs(int(stamps[i]) - stamp_ns), default=None)
+    return None if k is None or abs(int(stamps[k]) - stamp_ns) > 1_000_000 else int(k)
 
 
 def inv_pose_stack(T: np.ndarray) -> np.ndarray:
