@@ -1,13 +1,18 @@
 # SPDX-License-Identifier: MIT
 """Loop closure: place candidates between local maps from MapClosures' density-map descriptors
 (Gupta et al. 2024, as KISS-SLAM uses them), each verified by small_gicp registration of the two
-local maps and by the drift the odometry can explain, then handed to the pose graph as a robust
-between factor.
+local maps, then checked for consistency with the odometry and with each other before they reach
+the pose graph as robust between factors.
 
 A local map is the thinned sweeps of a stretch of road (`local_map_distance_m` of odometry path)
 in the frame of its first scan. The descriptor is a bird's-eye density image of the map, so a
 place is found again whatever the drift of the odometry that led back to it; the odometry's drift
 budget is what rejects a place that only looks the same (a street of repeated blocks).
+
+The consistency check is the protection against a false loop, not the graph's robust kernel:
+the odometry factors read sigmas of a millimetre and 1e-5 rad a step, far sharper than the drift
+the odometry really has, so a loop that closes a true 1 m drift meets the same resistance as one
+that pulls 40 m off, and Huber's bounded pull moves the map by metres for either (tested).
 """
 
 from __future__ import annotations
@@ -202,6 +207,7 @@ class LoopCloser:
                 odometry = inv_pose(poses[ref.first]) @ poses[query.first]
                 self.verify(loop, ref, query, guess, odometry)
                 loops.append(loop)
+        self.check_consistency(loops, poses)
         log.info(
             "loops: %d local maps, %d candidates, %d accepted",
             len(maps),
@@ -219,9 +225,9 @@ class LoopCloser:
         odometry: np.ndarray,
     ) -> Loop:
         """The candidate's verdict: the query map registered onto the reference map from the
-        descriptor's alignment guess (pose of query in ref), kept when the maps overlap and the
-        correction to the odometry's relative pose is one its drift can explain."""
-        budget_m, budget_deg = self.drift_budget(loop.path_m)
+        descriptor's alignment guess (pose of query in ref), kept when the maps overlap (the
+        consistency check, check_consistency, comes after)."""
+        budget_m, _ = self.drift_budget(loop.path_m)
         # A descriptor alignment far beyond the budget is refused before any registration: the
         # repeated blocks of a street propose many such places.
         c_m, _ = correction(odometry, guess)
@@ -238,16 +244,69 @@ class LoopCloser:
         loop.correction_m, loop.correction_deg = correction(odometry, T)
         if overlap < self.min_overlap:
             loop.reason = f"overlap {overlap:.2f} below {self.min_overlap:.2f}"
-        elif loop.correction_m > budget_m:
-            loop.reason = f"correction {loop.correction_m:.2f} m over drift budget {budget_m:.2f}"
-        elif loop.correction_deg > budget_deg:
-            loop.reason = (
-                f"correction {loop.correction_deg:.2f} deg over drift budget {budget_deg:.2f}"
-            )
-        else:
-            loop.accepted, loop.reason = True, ACCEPTED
-            loop.T, loop.information = T, self._information(H)
+            return loop
+        loop.accepted, loop.reason = True, ACCEPTED
+        loop.T, loop.information = T, self._information(H)
         return loop
+
+    def within_drift_budget(self, loop: Loop, odometry: np.ndarray) -> Loop:
+        """The loop refused where it moves scan j from the odometry's relative pose (j in the
+        frame of i) farther than the odometry can have drifted over the path between them."""
+        if not loop.accepted:
+            return loop
+        budget_m, budget_deg = self.drift_budget(loop.path_m)
+        loop.correction_m, loop.correction_deg = correction(odometry, loop.T)
+        if loop.correction_m > budget_m:
+            reason = f"correction {loop.correction_m:.2f} m over drift budget {budget_m:.2f}"
+        elif loop.correction_deg > budget_deg:
+            reason = f"correction {loop.correction_deg:.2f} deg over drift budget {budget_deg:.2f}"
+        else:
+            return loop
+        return refuse(loop, reason)
+
+    def check_consistency(self, loops: list[Loop], poses: np.ndarray) -> list[Loop]:
+        """The accepted loops checked against the odometry poses (K, 4, 4) and each other; the
+        refused ones keep their verdict and reason, the rest stay accepted.
+
+        Each loop alone: its correction within the drift budget of the path between its ends.
+        Loops together (pairwise consistency, Mangelson et al. 2018, PCM): two loops and the
+        odometry between their ends make a cycle that is the identity when both are true; it
+        may be off only by the drift of its two odometry legs, which are short where two loops
+        join the same two stretches of road. The largest set of mutually consistent loops is
+        kept; where several tie, only the loops common to all of them."""
+        s = path_lengths(poses)
+        for lp in loops:
+            self.within_drift_budget(lp, inv_pose(poses[lp.i]) @ poses[lp.j])
+        accepted = [lp for lp in loops if lp.accepted]
+        if len(accepted) < 2:
+            return loops
+        n = len(accepted)
+        agree = np.eye(n, dtype=bool)
+        for a in range(n):
+            for b in range(a + 1, n):
+                agree[a, b] = agree[b, a] = self._pair_consistent(
+                    accepted[a], accepted[b], poses, s
+                )
+        keep = set.intersection(*map(set, maximum_cliques(agree)))
+        for k, lp in enumerate(accepted):
+            if k not in keep:  # then it disagrees with at least one loop of the kept set
+                against = [f"{o.i}-{o.j}" for m, o in enumerate(accepted) if not agree[k, m]]
+                refuse(lp, "inconsistent with loops " + " ".join(against[:3]))
+        return loops
+
+    def _pair_consistent(self, a: Loop, b: Loop, poses: np.ndarray, s: np.ndarray) -> bool:
+        """Whether the cycle i_a -> i_b (odometry), -> j_b (loop b), -> j_a (odometry), -> i_a
+        (loop a reversed) closes within the drift budget of its two odometry legs."""
+
+        def odometry(x: int, y: int) -> np.ndarray:
+            return inv_pose(poses[x]) @ poses[y]
+
+        cycle = inv_pose(a.T) @ odometry(a.i, b.i) @ b.T @ odometry(b.j, a.j)
+        legs_m = abs(s[b.i] - s[a.i]) + abs(s[a.j] - s[b.j])
+        budget_m, budget_deg = self.drift_budget(legs_m)
+        off_m = float(np.linalg.norm(cycle[:3, 3]))
+        off_deg = float(np.degrees(rotation_angle(cycle[:3, :3])))
+        return off_m <= budget_m and off_deg <= budget_deg
 
     def drift_budget(self, path_m: float) -> tuple[float, float]:
         """How far (m, deg) the odometry may have drifted over path_m of driving."""
@@ -294,6 +353,38 @@ class LoopCloser:
         info, _ = without_weak_directions(info * scale, self.degeneracy_ratio)
         log.debug("loop sigmas (rad, m): %s", np.sqrt(1.0 / np.linalg.eigvalsh(info)))
         return info
+
+
+def refuse(loop: Loop, reason: str) -> Loop:
+    """The loop's verdict turned to refused, with the reason; it gives no factor."""
+    loop.accepted, loop.reason = False, reason
+    loop.information = None
+    return loop
+
+
+def maximum_cliques(agree: np.ndarray) -> list[list[int]]:
+    """Every largest set of vertices that all agree pairwise (Bron-Kerbosch with pivoting);
+    agree is a symmetric (n, n) boolean matrix."""
+    n = len(agree)
+    neighbours = [{int(u) for u in np.flatnonzero(agree[v])} - {v} for v in range(n)]
+    best: list[list[int]] = []
+
+    def expand(r: set, p: set, x: set) -> None:
+        nonlocal best
+        if not p and not x:
+            if not best or len(r) > len(best[0]):
+                best = [sorted(r)]
+            elif len(r) == len(best[0]):
+                best.append(sorted(r))
+            return
+        pivot = max(p | x, key=lambda u: len(neighbours[u] & p))
+        for v in list(p - neighbours[pivot]):
+            expand(r | {v}, p & neighbours[v], x & neighbours[v])
+            p = p - {v}
+            x = x | {v}
+
+    expand(set(), set(range(n)), set())
+    return best
 
 
 def correction(odometry: np.ndarray, measured: np.ndarray) -> tuple[float, float]:

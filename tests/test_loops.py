@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Loop closure with known answers: a square drive closed on its start, false loops refused."""
+"""Loop closure with known answers: square drives closed on their revisits, false loops refused."""
 
 from __future__ import annotations
 
@@ -15,7 +15,14 @@ from cnnslam.geometry import inv_pose, make_pose, rot_y, rot_z
 from cnnslam.imu import ImuRotations
 from cnnslam.io.trajectory import read_kitti_poses, write_kitti_poses
 from cnnslam.lidar.encoding import Encoder
-from cnnslam.loops import CSV_COLUMNS, LocalMap, Loop, LoopCloser, build_local_maps
+from cnnslam.loops import (
+    CSV_COLUMNS,
+    LocalMap,
+    Loop,
+    LoopCloser,
+    build_local_maps,
+    correction,
+)
 from cnnslam.pipeline import Mapper
 from cnnslam.simulation import simulate_log
 
@@ -24,11 +31,11 @@ IMU_BETWEEN = ImuRotations.between  # the true rotations, before any test adds i
 
 
 def square_drive(side_m: float = 30.0, radius_m: float = 5.0, step_m: float = 0.8,
-                 overrun_m: float = 15.0) -> np.ndarray:  # fmt: skip
-    """KITTI camera-frame poses (x right, y down, z forward) once around a square of left turns
-    with rounded corners, and on past the start."""
+                 overrun_m: float = 15.0, laps: int = 1) -> np.ndarray:  # fmt: skip
+    """KITTI camera-frame poses (x right, y down, z forward) laps times around a square of left
+    turns with rounded corners, and on past the start."""
     straight, arc = side_m - 2 * radius_m, np.pi / 2 * radius_m
-    n = int((4 * (straight + arc) + overrun_m) / step_m) + 1
+    n = int((laps * 4 * (straight + arc) + overrun_m) / step_m) + 1
     poses, T = [], np.eye(4)
     for k in range(n):
         poses.append(T)
@@ -38,17 +45,27 @@ def square_drive(side_m: float = 30.0, radius_m: float = 5.0, step_m: float = 0.
     return np.stack(poses)
 
 
-@pytest.fixture(scope="module")
-def square(tmp_path_factory):
-    """A VLP-16 log around an urban square (~125 m), back to its start, with its ground truth."""
-    d = tmp_path_factory.mktemp("square")
-    write_kitti_poses(d / "cam.txt", square_drive())
+def _square_log(d, laps: int):
+    """A VLP-16 log laps times around an urban square (~125 m a lap), with its ground truth."""
+    write_kitti_poses(d / "cam.txt", square_drive(laps=laps))
     log = d / "square.mcap"
     simulate_log(
         log, world="urban", sensor="vlp16", imu_grade="oxts-rt3003", trajectory=d / "cam.txt",
         seed=3, moving_objects=False,
     )  # fmt: skip
     return log, read_kitti_poses(d / "square.gt_kitti.txt")
+
+
+@pytest.fixture(scope="module")
+def square(tmp_path_factory):
+    """Once around the square, back to its start."""
+    return _square_log(tmp_path_factory.mktemp("square"), laps=1)
+
+
+@pytest.fixture(scope="module")
+def two_laps(tmp_path_factory):
+    """Twice around the square: every place of the second lap is a revisit."""
+    return _square_log(tmp_path_factory.mktemp("two_laps"), laps=2)
 
 
 class OracleTranslations:
@@ -68,13 +85,13 @@ class OracleTranslations:
         return None if self.n == 1 else (self.steps[self.n - 2], np.eye(3) * 0.02**2)
 
 
-def _map(monkeypatch, log, gt, out, loops=None, graph=None):
+def _map(monkeypatch, log, gt, out, loops=None, graph=None, yaw_drift_deg=YAW_DRIFT_DEG):
     """cnnslam map on the CNN + IMU path with a heading drift: every IMU rotation turned by
-    YAW_DRIFT_DEG, as an uncalibrated gyro bias would."""
+    yaw_drift_deg, as an uncalibrated gyro bias would."""
 
     def drifting(self, t0_ns, t1_ns):
         r = IMU_BETWEEN(self, t0_ns, t1_ns)
-        return None if r is None else (r[0] @ rot_z(np.radians(YAW_DRIFT_DEG)), r[1])
+        return None if r is None else (r[0] @ rot_z(np.radians(yaw_drift_deg)), r[1])
 
     monkeypatch.setattr(ImuRotations, "between", drifting)
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
@@ -119,6 +136,22 @@ def test_a_square_drive_is_closed_on_its_start(square, without_loops, tmp_path, 
     assert saved["loops"] == summary.loops
 
 
+class Candidate:
+    """MapClosures' answer for a query of the far corner (local map 3): the start (map 0)."""
+
+    source_id, target_id, number_of_inliers, pose = 0, 3, 50, np.eye(4)
+
+
+class FooledDetector:
+    """A place recogniser that takes the square's far corner for its start."""
+
+    def __init__(self, config):
+        pass
+
+    def get_closures(self, index, xyz):
+        return [Candidate()] if index == 3 else []
+
+
 def test_a_false_candidate_is_refused_and_leaves_the_map_as_without_loops(
     square, without_loops, tmp_path, monkeypatch
 ):
@@ -126,16 +159,6 @@ def test_a_false_candidate_is_refused_and_leaves_the_map_as_without_loops(
     may align the two maps somehow, the drift budget refuses the jump, and the map is the one
     loops.enabled: false gives (which leaves no loops.csv and no summary entry)."""
     import map_closures.map_closures
-
-    class Candidate:
-        source_id, target_id, number_of_inliers, pose = 0, 3, 50, np.eye(4)
-
-    class FooledDetector:
-        def __init__(self, config):
-            pass
-
-        def get_closures(self, index, xyz):
-            return [Candidate()] if index == 3 else []
 
     log, gt = square
     off_dir, off = without_loops
@@ -150,6 +173,120 @@ def test_a_false_candidate_is_refused_and_leaves_the_map_as_without_loops(
     np.testing.assert_array_equal(fooled, off)
     assert not (off_dir / "loops.csv").exists()
     assert json.loads((off_dir / "summary.json").read_text())["loops"] is None
+
+
+def test_a_false_loop_past_verification_is_refused_where_the_kernel_alone_bends_the_map(
+    square, without_loops, tmp_path, monkeypatch
+):
+    """The far corner taken for the start by the place recogniser and the registration both:
+    the loop reaches the consistency check verified, with the sharpest information a loop may
+    have (the min_sigma floors). The check refuses it and the map is the one without loops; let
+    through to the graph, its Huber kernel alone leaves the map bent by tens of metres."""
+    import map_closures.map_closures
+
+    def fooled_verify(self, loop, ref, query, guess, odometry):
+        loop.overlap, loop.accepted, loop.reason = 0.9, True, "accepted"
+        loop.T = np.eye(4)  # the far corner's frame on the start's
+        loop.information = np.diag([np.radians(1e-4) ** -2] * 3 + [1e-4**-2] * 3)
+        return loop
+
+    log, gt = square
+    off = without_loops[1]
+    monkeypatch.setattr(map_closures.map_closures, "MapClosures", FooledDetector)
+    monkeypatch.setattr(LoopCloser, "verify", fooled_verify)
+    summary, checked = _map(monkeypatch, log, gt, tmp_path / "checked")
+    rows = _rows(tmp_path / "checked" / "loops.csv")
+    assert len(rows) == 1 and rows[0]["accepted"] == "0"
+    assert "over drift budget" in rows[0]["reason"]
+    assert float(rows[0]["correction_m"]) > 30.0  # the corner is ~40 m from the start
+    np.testing.assert_array_equal(checked, off)
+
+    monkeypatch.setattr(LoopCloser, "check_consistency", lambda self, loops, poses: loops)
+    summary, bent = _map(monkeypatch, log, gt, tmp_path / "bent")
+    assert summary.loops["accepted"] == 1
+    assert np.linalg.norm(bent[:, :3, 3] - off[:, :3, 3], axis=1).max() > 10.0
+
+
+def test_a_drive_with_several_true_loops_gets_consistent_corrections(
+    two_laps, tmp_path, monkeypatch
+):
+    """Twice around the square with half the heading drift (0.01 deg a scan, within the
+    drift budget to the end): the second lap meets the first at every place, each loop
+    measures the drift between its ends, they all agree (none refused as inconsistent), and
+    the map they correct is the true one all the way round both laps."""
+    log, gt = two_laps
+    _, off = _map(monkeypatch, log, gt, tmp_path / "off", {"enabled": False}, yaw_drift_deg=0.01)
+    summary, on = _map(monkeypatch, log, gt, tmp_path / "on", yaw_drift_deg=0.01)
+    assert np.linalg.norm(off[-1, :3, 3] - gt[-1, :3, 3]) > 0.5  # two laps of heading drift
+    rows = _rows(tmp_path / "on" / "loops.csv")
+    accepted = [r for r in rows if r["accepted"] == "1"]
+    assert len(accepted) >= 10
+    assert not any(r["reason"].startswith("inconsistent") for r in rows)
+    for r in accepted:
+        i, j = int(r["scan_i"]), int(r["scan_j"])
+        # Its correction is the drift the odometry had between its ends ...
+        true_m, _ = correction(inv_pose(off[i]) @ off[j], inv_pose(gt[i]) @ gt[j])
+        assert abs(float(r["correction_m"]) - true_m) < 0.05
+        # ... and the corrected map holds both ends where they truly are.
+        got_m, got_deg = correction(inv_pose(on[i]) @ on[j], inv_pose(gt[i]) @ gt[j])
+        assert got_m < 0.12 and got_deg < 0.2
+    assert np.abs(on[:, :3, 3] - gt[:, :3, 3]).max() < 0.1
+    assert np.linalg.norm(on[-1, :3, 3] - gt[-1, :3, 3]) < 0.05
+
+
+def _laps(n_laps: int = 2, side: int = 100, yaw_drift_deg: float = 0.0) -> np.ndarray:
+    """Poses of 1 m steps around a square of side m, n_laps times, each step turned by
+    yaw_drift_deg more than the true one (a heading drift)."""
+    T, poses = np.eye(4), []
+    for k in range(4 * side * n_laps + 1):
+        poses.append(T)
+        turn = np.pi / 2 if k % side == side - 1 else 0.0
+        T = T @ make_pose(rot_z(turn + np.radians(yaw_drift_deg)), [1.0, 0.0, 0.0])
+    return np.stack(poses)
+
+
+def _true_loop(gt: np.ndarray, i: int, j: int, offset_m: float = 0.0) -> Loop:
+    """A verified loop between scans i and j as a perfect registration reads it from the true
+    poses, its translation off by offset_m along x."""
+    lp = Loop(0, 1, i, j, 30, float(j - i), accepted=True, reason="accepted")
+    lp.T = inv_pose(gt[i]) @ gt[j] @ make_pose(t=[offset_m, 0.0, 0.0])
+    lp.information = np.eye(6) * 1e6
+    return lp
+
+
+def test_the_loops_that_agree_are_kept_and_a_false_one_within_the_drift_budget_is_refused():
+    """Two laps of a 400 m square with 0.01 deg of heading drift a metre: the second lap's
+    loops onto the first each correct ~4 m and 4 deg, within one lap's budget of 13 m and
+    6 deg; a loop that reads 4 m off the truth is as plausible alone, but its cycles with the
+    two true loops beside it are 4 m open over 50 m of odometry (budget 2.5 m), so it is the
+    one refused."""
+    gt, odometry = _laps(), _laps(yaw_drift_deg=0.01)
+    closer = LoopCloser()
+    js = range(420, 800, 50)
+    loops = [_true_loop(gt, j - 400, j) for j in js]
+    false = _true_loop(gt, 145, 545, offset_m=4.0)
+    checked = closer.check_consistency([*loops, false], odometry)
+    assert checked[-1] is false and not false.accepted and false.information is None
+    assert false.reason.startswith("inconsistent with loops")
+    assert all(lp.accepted and lp.reason == "accepted" for lp in loops)
+    # Alone, the false loop is within the drift budget: only the other loops tell it is false.
+    alone = closer.check_consistency([_true_loop(gt, 145, 545, offset_m=4.0)], odometry)
+    assert alone[0].accepted and alone[0].reason == "accepted"
+
+
+def test_two_loops_that_disagree_are_both_refused_and_a_far_correction_alone_too():
+    """Two loops on the same two stretches of road that contradict each other: nothing tells
+    which is true, so neither is kept; and a loop that moves its end 40 m from the odometry
+    after 300 m of path is refused whatever else agrees with it."""
+    gt = _laps()
+    closer = LoopCloser()
+    a, b = _true_loop(gt, 20, 420), _true_loop(gt, 40, 440, offset_m=5.0)
+    closer.check_consistency([a, b], gt)
+    assert not a.accepted and not b.accepted
+    assert a.reason.startswith("inconsistent") and b.reason.startswith("inconsistent")
+    far = _true_loop(gt, 0, 300, offset_m=40.0)
+    closer.check_consistency([far], gt)
+    assert not far.accepted and "over drift budget" in far.reason
 
 
 def _street(period_m: float = 40.0, length_m: float = 200.0) -> np.ndarray:
