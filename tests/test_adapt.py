@@ -130,10 +130,11 @@ def test_cli_adapt_and_info(vlp16_log, tmp_path, monkeypatch):
     monkeypatch.setattr(
         adapt_module, "adapt", lambda *a, **k: real(*a, base=base, max_epochs=1, **k)
     )
+    monkeypatch.chdir(tmp_path)  # a relative output and work folder, as users type them
     r = CliRunner().invoke(
         app,
-        ["adapt", str(vlp16_log), "-o", str(tmp_path / "m.pt"), "--minutes", "0.05",
-         "--from", str(labels), "--no-refiner"],
+        ["adapt", str(vlp16_log), "-o", "m.pt", "--minutes", "0.05", "--from", str(labels),
+         "--no-refiner"],
     )  # fmt: skip
     assert r.exit_code == 0, r.output
     assert "held-out 14 frames" in r.output and "--model" in r.output

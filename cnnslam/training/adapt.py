@@ -112,6 +112,7 @@ def adapt(
     base = Path(base) if base is not None else shipped.TRANSLATION
     base_refiner = Path(base_refiner) if base_refiner is not None else shipped.REFINER
     work = Path(work_dir) if work_dir is not None else output.with_name(output.name + ".work")
+    work = work.resolve()  # the trainer's data paths are absolute
     work.mkdir(parents=True, exist_ok=True)
     settings = _base_settings(base)
     drives = []
