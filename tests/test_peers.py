@@ -56,12 +56,12 @@ def test_the_peers_module_imports_without_the_peers():
     # kiss_icp and small_gicp are benchmark extras: importing the runners must not need them.
     code = (
         "import sys, cnnslam.evaluation.peers as p; "
-        "assert 'kiss_icp' not in sys.modules and 'small_gicp' not in sys.modules; "
+        "assert not {'kiss_icp', 'kiss_slam', 'small_gicp'} & set(sys.modules); "
         "print(sorted(p.PEERS))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
-    for name in ("kiss-icp", "genz-icp", "small-gicp", "small-gicp-vgicp"):
+    for name in ("kiss-icp", "genz-icp", "small-gicp", "small-gicp-vgicp", "kiss-slam"):
         assert f"'{name}'" in r.stdout
 
 
@@ -119,3 +119,25 @@ def test_genz_icp_takes_the_outdoor_preset_with_deskewing():
     cfg = genz_icp_config()
     assert cfg.data.deskew is True
     assert cfg.mapping.voxel_size == pytest.approx(0.6)
+
+
+def test_kiss_slam_without_a_loop_is_kiss_icp(tmp_path):
+    """KISS-SLAM is KISS-ICP's odometry cut into 100 m local maps: on a drive shorter than one
+    (40 scans, 85 m) with no place to close, its poses are KISS-ICP's to rounding, one per
+    scan at the scan stamps, the first the identity."""
+    pytest.importorskip("kiss_slam")
+    from cnnslam.evaluation.peers import log_ground_truth, run_kiss_icp, run_kiss_slam
+    from cnnslam.simulation import simulate_log
+
+    log = tmp_path / "drive.mcap"
+    simulate_log(
+        log, world="urban", sensor="vlp16", seconds=4.0, seed=5, moving_objects=False,
+        drive_style="fast",
+    )  # fmt: skip
+    slam, icp = run_kiss_slam(log, threads=1), run_kiss_icp(log, threads=1)
+    gt = log_ground_truth(log)
+    assert 50.0 < path_length_m(gt) < 100.0
+    assert slam.scans == icp.scans == len(gt) and slam.extra["closures"] == 0
+    np.testing.assert_array_equal(slam.stamps_ns, icp.stamps_ns)
+    np.testing.assert_allclose(slam.poses, icp.poses, atol=1e-9)
+    np.testing.assert_allclose(slam.poses[0], np.eye(4), atol=1e-9)

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """Peer odometry on a log, for the benchmark: KISS-ICP, GenZ-ICP, small_gicp frame-to-frame
-GICP and small_gicp scan-to-map VGICP.
+GICP, small_gicp scan-to-map VGICP, and KISS-SLAM (KISS-ICP with MapClosures loop closure).
 
 The peers are benchmark-only dependencies (pyproject extra `bench`), imported inside the
 functions that run them, so this module imports without them. Each run reads the scans with
@@ -216,6 +216,40 @@ def run_kiss_icp(
     return PeerRun("KISS-ICP", T, stamps_ns, seconds)
 
 
+def run_kiss_slam(
+    log_path: str | Path,
+    max_scans: int | None = None,
+    threads: int = DEFAULT_THREADS,
+) -> PeerRun:
+    """KISS-SLAM (KISS-ICP odometry in 100 m local maps, MapClosures candidates verified by
+    overlap, a pose graph of the local maps, then its per-scan optimisation) over a log, with
+    its packaged defaults; the steps of its own pipeline's run."""
+    from kiss_slam.config import load_config
+    from kiss_slam.slam import KissSLAM
+
+    cfg = load_config(None)
+    cfg.odometry.registration.max_num_threads = threads
+    slam = KissSLAM(cfg)
+    stamps, pose_ns = [], []
+    seconds = 0.0
+    for scan in iter_scans(log_path, max_scans):
+        xyz = np.asarray(scan.xyz, dtype=np.float64)
+        times = _point_times(scan, len(xyz))
+        t0 = time.perf_counter()
+        slam.process_scan(xyz, times)
+        seconds += time.perf_counter() - t0
+        stamps.append(scan.stamp_ns)
+        pose_ns.append(pose_times_ns(scan.stamp_ns, times, 1.0))  # KISS-ICP's: the last point
+    t0 = time.perf_counter()
+    slam.generate_new_node()
+    slam.local_map_graph.erase_last_local_map()
+    poses, _ = slam.fine_grained_optimization()
+    seconds += time.perf_counter() - t0
+    stamps_ns = np.asarray(stamps, dtype=np.int64)
+    T = at_scan_stamps(np.asarray(poses), np.asarray(pose_ns, np.int64), stamps_ns)
+    return PeerRun("KISS-SLAM", T, stamps_ns, seconds, {"closures": len(slam.closures)})
+
+
 def _point_times(scan, n: int) -> np.ndarray:
     """The scan's per-point times (s), or an empty array where it has none."""
     if scan.point_time is None or len(scan.point_time) != n:
@@ -410,4 +444,5 @@ PEERS = {
     "genz-icp": run_genz_icp,
     "small-gicp": run_small_gicp,
     "small-gicp-vgicp": run_small_gicp_vgicp,
+    "kiss-slam": run_kiss_slam,
 }
