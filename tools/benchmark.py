@@ -15,11 +15,21 @@ dropped sweeps, VLP-16, VLP-32C and OS1-64 drives, and the real HDL-64E clip in
 ../shared/data/real_city_clip (no ground truth: small_gicp and KISS-ICP are the references).
 Missing logs are simulated first, from fixed recipes and seeds: data/sim/NN (the 300-scan test
 sequences of configs/dataset/kitti_like.yaml) and `--logs DIR` (EXTRA_LOGS below).
+
+The loop-closure section (issue 38) runs `cnnslam map` with and without loops, KISS-ICP and
+KISS-SLAM on simulated drives along the whole real KITTI 00 and 05 trajectories and through a
+street of alike blocks (LOOP_LOGS, ~2 MB a scan: keep `--loop-logs-dir` outside the
+repository). A run of one section keeps the other's figures from report.json, and `--loop-rows`
+/ `--loop-names` merge single rows into it:
+
+    .venv/bin/python tools/benchmark.py --section loops --loop-logs-dir /tmp/loops
+    .venv/bin/python tools/benchmark.py --section tables     # Tables I-IV only
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import datetime as dt
 import json
 import logging
@@ -147,6 +157,30 @@ EXTRA_LOG_NOTES = {
     "vlp32c": "VLP-32C, urban",
     "os1-64": "OS1-64, urban",
 }
+# The loop-closure drives: `cnnslam simulate --trajectory` with its defaults (HDL-64E, urban
+# world, traffic, seed 0) along every pose of the real KITTI trajectories (camera frame).
+KITTI_POSES = ROOT.parent / "shared" / "data" / "kitti_odometry" / "poses"
+LOOP_LOGS = {
+    "kitti00": {"trajectory": str(KITTI_POSES / "00.txt")},
+    "kitti05": {"trajectory": str(KITTI_POSES / "05.txt")},
+    "blocks": {"world": "blocks", "seconds": 60.0, "seed": 2, "drive_style": "straight"},
+}
+LOOP_LOG_NOTES = {
+    "kitti00": "along real KITTI 00 (comes back to many places); scans 1563 and 1564 are "
+    "nearly blind (19946 and 1464 points against ~124k)",
+    "kitti05": "along real KITTI 05 (comes back to many places)",
+    "blocks": "one street block repeated every 40 m, a straight drive that never comes back: "
+    "every place recognised is false",
+}
+LOOP_ROWS = {
+    "off": "cnnslam map, loops off (`loops.enabled: false`)",
+    "on": "cnnslam map (defaults: loops on)",
+    "kiss-icp": "KISS-ICP (odometry only)",
+    "kiss-slam": "KISS-SLAM (KISS-ICP, MapClosures loops)",
+}
+LOOP_MAPPER_CONFIG = {"off": "loops: {enabled: false}\n", "on": ""}
+LOOP_TARGETS = {"overhead_pct": 25.0, "peak_rss_mib": 3072.0}  # on the 4541-scan KITTI 00 drive
+SECTIONS = ("tables", "loops")
 REAL_CLIP = ROOT.parent / "shared" / "data" / "real_city_clip"
 REAL_NAME = "real"
 # The test sequences as the suite config makes them, cut to SUITE_SCANS scans (data/sim).
@@ -375,6 +409,125 @@ def run_row(args, key: str, log_path: Path, n: int | None) -> Run | str:
         return f"{type(e).__name__}: {e}"
 
 
+def run_mapper_process(log: Path, config_yaml: str, n: int | None) -> tuple[Run, dict]:
+    """The `cnnslam map` command on a log, in a process of its own so its peak resident memory
+    is its own (wait4's ru_maxrss); the Run and the figures of its summary.json."""
+    import shutil
+    import subprocess
+
+    from cnnslam.io.trajectory import read_kitti_poses
+
+    exe = Path(sys.executable).with_name("cnnslam")
+    with tempfile.TemporaryDirectory(prefix="cnnslam-loops-") as tmp:
+        cfg, out = Path(tmp) / "config.yaml", Path(tmp) / "out"
+        cfg.write_text(config_yaml or "{}\n")
+        cmd = [str(exe), "map", str(log), "-o", str(out), "--config", str(cfg)]
+        if n is not None:
+            cmd += ["--max-scans", str(n)]
+        with open(Path(tmp) / "output.txt", "w") as f:
+            t0 = time.perf_counter()
+            proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
+            _, status, usage = os.wait4(proc.pid, 0)
+            seconds = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode:
+            tail = (Path(tmp) / "output.txt").read_text()[-2000:]
+            raise RuntimeError(f"{shlex.join(cmd)} exited {proc.returncode}: {tail}")
+        summary = json.loads((out / "summary.json").read_text())
+        poses = read_kitti_poses(out / "poses_kitti.txt")
+        candidates = None
+        if (out / "loops.csv").is_file():
+            with open(out / "loops.csv", newline="") as f:
+                candidates = list(csv.DictReader(f))
+        shutil.rmtree(out, ignore_errors=True)  # the map of 4541 scans is large
+    run = Run(poses, seconds, "the `cnnslam map` command end to end, reading and map included")
+    figures = {
+        "peak_rss_mib": usage.ru_maxrss / 1024.0,  # KiB on Linux
+        "stage_s": summary.get("stage_s"),
+        "loops": summary.get("loops"),
+        "loop_candidates": candidates,  # loops.csv: every candidate and its verdict
+        "wall_s": summary.get("wall_s"),
+    }
+    return run, figures
+
+
+def run_loop_row(row: str, log_path: Path, n: int | None) -> tuple[Run, dict]:
+    """One row of the loop-closure section on one log."""
+    if row in LOOP_MAPPER_CONFIG:
+        return run_mapper_process(log_path, LOOP_MAPPER_CONFIG[row], n)
+    r = PEERS[row](log_path, max_scans=n, threads=THREADS)
+    figures = {"closures": r.extra["closures"]} if "closures" in r.extra else {}
+    return Run(r.poses, r.seconds, "inside the peer, log reading left out"), figures
+
+
+def run_loops(args, previous: dict | None) -> dict:
+    """The loop-closure section: every --loop-rows row on every --loop-names log, merged into
+    the previous section's figures (rows and logs not run keep theirs, with their command)."""
+    section = previous or {"logs": {}, "rows": {}}
+    command = " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv])
+    logs = ensure_logs(Path(args.loop_logs_dir), {k: LOOP_LOGS[k] for k in args.loop_names})
+    out_dir = Path(args.out)
+    # Every row's poses beside the logs (thousands of scans each: not for the repository), so
+    # the plot of a log holds the rows of earlier runs too.
+    poses_dir = Path(args.loop_logs_dir) / "poses"
+    poses_dir.mkdir(parents=True, exist_ok=True)
+    for name, path in logs.items():
+        gt = ground_truth(path, args.max_scans)
+        section["logs"][name] = {
+            "log": str(path), "scans": len(gt), "length_m": path_length_m(gt),
+            "recipe": LOOP_LOGS[name],
+        }  # fmt: skip
+        for row in args.loop_rows:
+            log.info("loops: %s on %s (%d scans)", row, name, len(gt))
+            entry = {"command": command, "code": code_state(),
+                     "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+                     "load_average_at_start": list(os.getloadavg())}  # fmt: skip
+            try:
+                run, figures = run_loop_row(row, path, args.max_scans)
+            except Exception as e:  # one failure must not lose the other rows' figures
+                log.warning("loops: %s on %s failed: %s: %s", row, name, type(e).__name__, e)
+                entry["error"] = f"{type(e).__name__}: {e}"
+            else:
+                sc = score_run(gt, run)
+                sc.pop("kitti", None)
+                entry.update(sc, **figures)
+                write_kitti_poses(poses_dir / f"{name}_{row}.txt", run.poses)
+            entry["load_average_at_end"] = list(os.getloadavg())
+            section["rows"].setdefault(row, {})[name] = entry
+        plot_loop_log(out_dir / f"loops_{name}.png", poses_dir, name, gt)
+        for row, per in section["rows"].items():  # earlier runs' rows too, from their poses
+            f = poses_dir / f"{name}_{row}.txt"
+            if name in per and f.is_file():
+                per[name]["worst_step"] = worst_step(gt, f)
+    return section
+
+
+def worst_step(gt: np.ndarray, poses_file: Path) -> dict:
+    """The scan step whose translation is farthest from the true one: where an odometry lost
+    its way (its m, and the scan it ends at)."""
+    from cnnslam.io.trajectory import read_kitti_poses
+
+    est = read_kitti_poses(poses_file)
+    if len(est) != len(gt):
+        return {}
+    err = np.linalg.norm(step_motions(est)[:, :3, 3] - step_motions(gt)[:, :3, 3], axis=1)
+    k = int(np.argmax(err))
+    return {"m": float(err[k]), "scan": k}  # step_motions()[k]: scan k - 1 to scan k
+
+
+def plot_loop_log(path: Path, poses_dir: Path, name: str, gt: np.ndarray) -> None:
+    """The top view of every row's trajectory on one log, from the poses this run and earlier
+    ones left in poses_dir."""
+    from cnnslam.io.trajectory import read_kitti_poses
+
+    runs = {}
+    for row in LOOP_ROWS:
+        f = poses_dir / f"{name}_{row}.txt"
+        if f.is_file():
+            runs[row] = Run(read_kitti_poses(f), 0.0, "")
+    plot_logs(path, gt, runs, LOOP_ROWS, name)
+
+
 # Logs ----------------------------------------------------------------------------------------
 
 
@@ -517,7 +670,7 @@ def code_state() -> dict:
     def git(*a: str) -> str:
         try:
             r = subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=30)
-            return r.stdout.strip()
+            return r.stdout.rstrip()  # porcelain lines start with a status column: keep it
         except (OSError, subprocess.SubprocessError):
             return ""
 
@@ -1121,6 +1274,8 @@ def markdown(r: dict) -> str:
         L.append("")
     if r.get("table4"):
         L += table4_markdown(r, by)
+    if r.get("loops"):
+        L += loops_markdown(r["loops"], m.get("usable_cores") or m.get("nproc") or 1)
     L += ["## Trajectories", ""]
     for s in seqs:
         L.append(
@@ -1346,6 +1501,172 @@ def targets_markdown(r: dict) -> list[str]:
     return L
 
 
+def loop_cost(sec: dict, name: str) -> dict:
+    """What loop closure adds to `cnnslam map` on one log: its stage (with the extra graph
+    optimisation time) over the rest of the same run, and the wall time against the run
+    without loops."""
+    on = sec["rows"].get("on", {}).get(name, {})
+    off = sec["rows"].get("off", {}).get(name, {})
+    out: dict = {}
+    if on.get("stage_s"):
+        extra = on["stage_s"].get("loops", 0.0)
+        if off.get("stage_s"):
+            extra += on["stage_s"].get("optimize", 0.0) - off["stage_s"].get("optimize", 0.0)
+        out["stage_s"] = extra
+        out["stage_pct"] = 100.0 * extra / max(on["seconds"] - extra, 1e-9)
+    if on.get("seconds") and off.get("seconds"):
+        out["wall_pct"] = 100.0 * (on["seconds"] / off["seconds"] - 1.0)
+    return out
+
+
+def loops_markdown(sec: dict, cores: int) -> list[str]:
+    """The loop-closure section: every row on each KITTI-trajectory drive, what closing loops
+    costs, and issue 38's targets read from the figures."""
+    entries = [e for per in sec["rows"].values() for e in per.values()]
+    commands = sorted({e["command"] for e in entries})
+    commits = sorted({e["code"]["commit"] for e in entries})
+    dirty = sorted({f for e in entries for f in e["code"].get("uncommitted", [])})
+    dates = sorted(e["date"] for e in entries)
+    L = [
+        "## Loop closure: simulated drives along the real KITTI 00 and 05 trajectories",
+        "",
+        "Produced by "
+        + (
+            f"`{commands[0]}`"
+            if len(commands) == 1
+            else "these commands, each of some rows (`--loop-rows`, `--loop-names`), merged: "
+            + "; ".join(f"`{c}`" for c in commands)
+        )
+        + f" ({dates[0]} to {dates[-1]}; commit {', '.join(commits)}"
+        + (f"; uncommitted changes to {', '.join(dirty)}" if dirty else "")
+        + ").",
+        "",
+        "Simulated HDL-64E logs (recipes in `LOOP_LOGS` of tools/benchmark.py; the KITTI ones "
+        "`cnnslam simulate --trajectory` with its defaults: urban world, traffic, seed 0, every "
+        "pose of the real trajectory; ground truth the LiDAR's own pose). ATE: RMSE after SE(3) "
+        "alignment; t_err, r_err: the KITTI metric (LiDAR "
+        "frame, segments of 100-800 m); loops: accepted of candidates (KISS-SLAM: its accepted "
+        "closures); worst step error: the scan step farthest from the true step (where an "
+        "odometry lost its way). Seconds: `cnnslam map` the command end to end (reading, model "
+        "loading, map) in a process of its own, whose peak resident memory (ru_maxrss) is "
+        "given; the peers inside the peer, log reading left out.",
+        "",
+        "| log | scans | length m | what |",
+        "|---|---|---|---|",
+    ]
+    for name, d in sec["logs"].items():
+        L.append(
+            f"| {name} | {d['scans']} | {d['length_m']:.0f} | {LOOP_LOG_NOTES.get(name, '')} |"
+        )
+    loaded = [
+        x[0]
+        for e in entries
+        for x in (e.get("load_average_at_start"), e.get("load_average_at_end"))
+        if x
+    ]
+    if loaded and max(loaded) > cores:
+        L += [
+            "",
+            f"- **Shared machine**: 1-minute load average up to {max(loaded):.1f} on {cores} "
+            "cores at the start or end of these runs: other jobs ran beside them, so seconds "
+            "are slower than on an idle machine; the errors do not depend on it.",
+        ]
+    for name in sec["logs"]:
+        L += [
+            "",
+            f"### {name}",
+            "",
+            "| method | ATE RMSE m (SE(3)) | t_err % | r_err deg/100m | loops "
+            "| worst step error m (at scan) | seconds | scans/s | peak RSS MiB |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for row, method in LOOP_ROWS.items():
+            q = sec["rows"].get(row, {}).get(name)
+            if q is None:
+                L.append(f"| {method} | not run | | | | | | | |")
+                continue
+            if "error" in q:
+                L.append(f"| {method} | failed: {q['error'][:200]} | | | | | | | |")
+                continue
+            ws = q.get("worst_step") or {}
+            worst = f"{ws['m']:.2f} ({ws['scan']})" if ws else "n/a"
+            lp = q.get("loops")
+            loops = (
+                f"{lp['accepted']} / {lp['candidates']}"
+                if lp
+                else (str(q["closures"]) if "closures" in q else "—")
+            )
+            L.append(
+                f"| {method} | {_f(q['ate_rmse_m'], '.3f')} | {_f(q['t_err_pct'], '.3f')} "
+                f"| {_f(q['r_err_deg_100m'], '.4f')} | {loops} | {worst} | {q['seconds']:.0f} "
+                f"| {q['scans_per_s']:.1f} | {_f(q.get('peak_rss_mib'), '.0f')} |"
+            )
+        cost = loop_cost(sec, name)
+        if cost:
+            L += [
+                "",
+                f"Loop closure's cost on {name}: "
+                + (
+                    f"its stage and the longer optimisation {cost['stage_s']:.1f} s, "
+                    f"{cost['stage_pct']:.1f} % over the rest of the run"
+                    if "stage_s" in cost
+                    else ""
+                )
+                + (
+                    f"; end to end {cost['wall_pct']:+.1f} % against the run without loops"
+                    if "wall_pct" in cost
+                    else ""
+                )
+                + ".",
+            ]
+        L += ["", f"![{name}](loops_{name}.png)"]
+    L += ["", "### Targets (issue 38) against these figures", "", "| target | figures | met |"]
+    L.append("|---|---|---|")
+
+    def get(row: str, name: str, key: str):
+        q = sec["rows"].get(row, {}).get(name, {})
+        return None if "error" in q else q.get(key)
+
+    def yes(ok) -> str:
+        return "n/a" if ok is None else ("yes" if ok else "**no**")
+
+    for name in (x for x in sec["logs"] if x.startswith("kitti")):
+        on, slam = get("on", name, "ate_rmse_m"), get("kiss-slam", name, "ate_rmse_m")
+        off, icp = get("off", name, "ate_rmse_m"), get("kiss-icp", name, "ate_rmse_m")
+        ok = None if on is None or slam is None else on < slam
+        L.append(
+            f"| {name}: ATE with loops below KISS-SLAM's | with loops {_f(on, '.3f')} m, "
+            f"KISS-SLAM {_f(slam, '.3f')} m (without loops {_f(off, '.3f')} m, KISS-ICP "
+            f"{_f(icp, '.3f')} m) | {yes(ok)} |"
+        )
+    if "kitti00" in sec["logs"]:
+        cost = loop_cost(sec, "kitti00")
+        pct = cost.get("stage_pct")
+        ok = None if pct is None else pct <= LOOP_TARGETS["overhead_pct"]
+        L.append(
+            f"| kitti00: loop closure adds <= {LOOP_TARGETS['overhead_pct']:.0f} % to the run "
+            f"time | its stage {_f(pct, '.1f')} % of the rest of the run (end to end against "
+            f"the run without loops {_f(cost.get('wall_pct'), '+.1f')} %) | {yes(ok)} |"
+        )
+        rss = get("on", "kitti00", "peak_rss_mib")
+        ok = None if rss is None else rss <= LOOP_TARGETS["peak_rss_mib"]
+        L.append(
+            f"| kitti00: peak memory <= 3 GB | with loops {_f(rss, '.0f')} MiB (without "
+            f"{_f(get('off', 'kitti00', 'peak_rss_mib'), '.0f')} MiB) | {yes(ok)} |"
+        )
+    if "blocks" in sec["logs"]:
+        on, off = get("on", "blocks", "ate_rmse_m"), get("off", "blocks", "ate_rmse_m")
+        lp = get("on", "blocks", "loops") or {}
+        ok = None if on is None else lp.get("accepted") == 0 or (off is not None and on <= off)
+        L.append(
+            f"| blocks: no accepted loop, or ATE no worse than without loops "
+            f"| {lp.get('accepted', 'n/a')} of {lp.get('candidates', 'n/a')} candidates "
+            f"accepted; ATE {_f(on, '.3f')} m with loops, {_f(off, '.3f')} m without "
+            f"| {yes(ok)} |"
+        )
+    return L + [""]
+
+
 def _json_default(o):
     if isinstance(o, np.generic):
         return o.item()
@@ -1448,6 +1769,26 @@ def main() -> None:
         default=True,
         help=f"Table IV on the real clip {REAL_CLIP} (where present)",
     )
+    ap.add_argument(
+        "--section",
+        choices=["all", *SECTIONS],
+        default=None,
+        help="what to measure: tables (I-IV), loops (the KITTI 00/05 drives), all (default; "
+        "--quick: tables); the section not run keeps its figures from report.json",
+    )
+    ap.add_argument(
+        "--loop-logs-dir",
+        default=str(ROOT / "data" / "logs"),
+        help="folder of the loop-closure logs (LOOP_LOGS, simulated there where missing)",
+    )
+    ap.add_argument(
+        "--loop-names", nargs="+", default=list(LOOP_LOGS), choices=list(LOOP_LOGS),
+        help="loop-closure logs to run",
+    )  # fmt: skip
+    ap.add_argument(
+        "--loop-rows", nargs="+", default=list(LOOP_ROWS), choices=list(LOOP_ROWS),
+        help="loop-closure rows to run (the others keep their figures)",
+    )  # fmt: skip
     ap.add_argument("--out", default=str(ROOT / "benchmarks"))
     ap.add_argument(
         "--rewrite-report",
@@ -1465,6 +1806,21 @@ def main() -> None:
             row.pop("paper_t_err_pct", None)
         write_report(report, out)
         print(f"rewrote {out / 'REPORT.md'} and report.json from {out / 'report.json'}")
+        return
+    out = Path(args.out)
+    previous = (
+        json.loads((out / "report.json").read_text()) if (out / "report.json").is_file() else None
+    )
+    section = args.section or ("tables" if args.quick else "all")
+    sections = SECTIONS if section == "all" else (section,)
+    if "tables" not in sections:
+        if previous is None:
+            raise SystemExit(f"{out / 'report.json'}: none to merge the loops into; run the tables")
+        report = previous
+        report["loops"] = run_loops(args, previous.get("loops"))
+        write_report(report, out)
+        print("\n".join(loops_markdown(report["loops"], os.cpu_count() or 1)))
+        print(f"wrote the loop-closure section into {out / 'REPORT.md'} and report.json")
         return
     # What the command line named: only those reach `cnnslam map`'s config, so the mapper rows
     # run the defaults (their per-sensor model choice included) unless told otherwise.
@@ -1487,6 +1843,10 @@ def main() -> None:
     if args.rotation_model is None and SHIPPED_ROTATION.is_file():
         args.rotation_model = str(SHIPPED_ROTATION)
     report = run_benchmark(args)
+    if "loops" in sections:
+        report["loops"] = run_loops(args, (previous or {}).get("loops"))
+    elif previous and previous.get("loops"):
+        report["loops"] = previous["loops"]
     write_report(report, Path(args.out))
     print(markdown(report))
     print(f"wrote {Path(args.out) / 'REPORT.md'} and report.json in {report['wall_s']:.0f} s")
