@@ -183,8 +183,8 @@ def _key(*parts) -> str:
 
 def _log_key(path: Path) -> str:
     """A log's identity for the work folder: its path, size and time (a changed log misses)."""
-    st = (path / "metadata.yaml" if path.is_dir() else path).stat() if path.exists() else None
-    return _key(str(path.resolve()), st and st.st_size, st and st.st_mtime_ns)
+    st = path.stat()  # a folder (rosbag2, KITTI): its own time changes with its files
+    return _key(str(path.resolve()), st.st_size, st.st_mtime_ns)
 
 
 def _map(path: Path, cfg, work: Path, progress) -> Path:
