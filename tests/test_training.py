@@ -740,3 +740,20 @@ def test_refined_translations_add_the_motion_left_in_time_order():
     first = np.asarray(seq.images[:3], dtype=np.float32)
     np.testing.assert_allclose(ref.seen[0], warp_older(enc, first, est[1:3], True), atol=1e-6)
     assert not np.allclose(ref.seen[0], warp_older(enc, first, est[1:3]), atol=1e-3)
+
+
+def test_batch_norm_statistics_from_a_set_smaller_than_one_batch():
+    # 9 samples, batches of 16: one short batch, not none (which would leave mean 0, var 1).
+    from cnnslam.nn.checkpoint import build_network
+    from cnnslam.training.trainer import recalibrate_batch_norm
+
+    enc = Encoder(16)
+    net = build_network(
+        {"kind": "t", "n_rings": 16, "cols": 360, "channels": [4, 8], "hidden": 8,
+         "batch_norm": True}
+    )  # fmt: skip
+    ds = datasets.PairDataset([datasets.synthetic_sequence(10, enc, seed=0)], 1, "t",
+                              net.output_scale().numpy())  # fmt: skip
+    assert len(ds) == 9
+    recalibrate_batch_norm(net, ds, batches=20, batch_size=16)
+    assert float(net.cnn.rest[0].running_mean.abs().sum()) > 0.0

@@ -543,7 +543,9 @@ def recalibrate_batch_norm(net, dataset, batches: int, batch_size: int, seed: in
         m.reset_running_stats()
         m.momentum = None  # cumulative average
     gen = torch.Generator().manual_seed(10_000 + seed)
-    loader = DataLoader(dataset, batch_size, shuffle=True, generator=gen, drop_last=True)
+    # Fewer samples than a batch still give one batch: none would leave the statistics reset.
+    drop_last = len(dataset) > batch_size
+    loader = DataLoader(dataset, batch_size, shuffle=True, generator=gen, drop_last=drop_last)
     was_training = net.training
     net.train()
     device = next(net.parameters()).device
