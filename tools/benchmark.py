@@ -1589,7 +1589,7 @@ def loops_markdown(sec: dict, cores: int) -> list[str]:
                 L.append(f"| {method} | failed: {q['error'][:200]} | | | | | | | |")
                 continue
             ws = q.get("worst_step") or {}
-            worst = f"{ws['m']:.2f} ({ws['scan']})" if ws else "n/a"
+            worst = f"{ws['m']:.3f} ({ws['scan']})" if ws else "n/a"
             lp = q.get("loops")
             loops = (
                 f"{lp['accepted']} / {lp['candidates']}"
