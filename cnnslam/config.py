@@ -140,7 +140,7 @@ class GraphConfig(_Section):
     imu_mode: Literal["rotation", "preintegration"] = _opt(
         "rotation",
         "rotation: the paper's IMU rotation factors; preintegration: full IMU factors with "
-        "velocity and bias states",
+        "velocity and bias states, which hold the directions the registration cannot see",
     )
     robust_kernel: Literal["none", "huber", "cauchy"] = _opt("huber", "kernel of every factor")
     robust_threshold: float = _opt(1.345, "sigmas, where the robust kernel starts")

@@ -120,12 +120,18 @@ class PoseGraph:
         measured = gtsam.Pose3(gtsam.Rot3(R_m), np.asarray(t, dtype=np.float64))
         self._add(gtsam.BetweenFactorPose3(X(i), X(j), measured, noise))
 
-    def add_rotation(self, i: int, j: int, R: np.ndarray, cov: np.ndarray) -> None:
-        """Relative rotation R_i^T R_j with its covariance (rad^2, right perturbation)."""
+    def add_rotation(
+        self, i: int, j: int, R: np.ndarray, cov: np.ndarray, robust: bool = True
+    ) -> None:
+        """Relative rotation R_i^T R_j with its covariance (rad^2, right perturbation).
+        robust: under the robust kernel; the IMU's are not (like its ImuFactors, they have no
+        outliers, and a kernel at their 1e-5 rad sigmas lets the attitude slip: gravity then
+        leaks into the preintegrated velocity, 3 % of a tunnel's length)."""
         Ti, Tj = self._guess(i), self._guess(j)
         t_guess = Ti[:3, :3].T @ (Tj[:3, 3] - Ti[:3, 3])
         trans_cov = np.eye(3) * self.free_translation_sigma_m**2
-        noise = self._robust(gtsam.noiseModel.Gaussian.Covariance(_block_cov(cov, trans_cov)))
+        noise = gtsam.noiseModel.Gaussian.Covariance(_block_cov(cov, trans_cov))
+        noise = self._robust(noise) if robust else noise
         measured = gtsam.Pose3(gtsam.Rot3(np.asarray(R, dtype=np.float64)), t_guess)
         self._add(gtsam.BetweenFactorPose3(X(i), X(j), measured, noise))
 

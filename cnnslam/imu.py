@@ -15,6 +15,8 @@ STATIC_GYRO_STD_RAD_S = 0.02  # above this spread of the gyro the platform is no
 STATIC_ACCEL_STD_M_S2 = 0.2
 STATIC_MAX_RATE_RAD_S = 0.02  # ~1.1 deg/s: above any MEMS gyro bias, below a turn
 STATIC_MAX_ACCEL_DEV_M_S2 = 0.1  # |mean specific force| - g when still
+STILL_ACCEL_DEV_M_S2 = 0.05  # a step whose mean specific force moved this far from rest moved
+STILL_RATE_DEV_RAD_S = 0.005  # ... or whose rate left the gyro bias by this much
 GYRO_NOISE_RAD_S_SQRT_HZ = 1.7e-4
 NS = 1e-9
 
@@ -238,6 +240,8 @@ class ImuRotations:
         self.sigma_floor_rad = rotation_sigma_floor_rad
         self.bias = estimate_gyro_bias(imu, window_s=static_init_s, gravity_m_s2=gravity_m_s2)
         self.g_world = np.array([0.0, 0.0, -1.0])  # gravity in the first scan's frame, once seen
+        self.static_init_s = static_init_s
+        self._rest: np.ndarray | None = None  # mean specific force over the static start
         self._params = None
 
     def between(self, t0_ns: int, t1_ns: int) -> tuple[np.ndarray, np.ndarray] | None:
@@ -256,6 +260,22 @@ class ImuRotations:
         )
         w, V = np.linalg.eigh(0.5 * (cov + cov.T))
         return R, (V * np.maximum(w, self.sigma_floor_rad**2)) @ V.T  # sigma floored
+
+    def still(self, t0_ns: int, t1_ns: int) -> bool:
+        """The platform, at rest over the static start (a gyro bias was read there), felt no
+        acceleration and no turn between t0 and t1: a car cannot leave rest without either."""
+        if self.bias is None:
+            return False
+        if self._rest is None:
+            sel = self.imu.stamp_ns <= self.imu.stamp_ns[0] + int(self.static_init_s / NS)
+            self._rest = self.imu.accel[sel].mean(axis=0)
+        off = int(round(self.time_offset_s / NS))
+        sel = (self.imu.stamp_ns >= t0_ns + off) & (self.imu.stamp_ns <= t1_ns + off)
+        if not sel.any():
+            return False
+        accel = self.imu.accel[sel].mean(axis=0) - self._rest
+        rate = np.linalg.norm(self.imu.gyro[sel].mean(axis=0) - self.bias)
+        return bool(np.linalg.norm(accel) < STILL_ACCEL_DEV_M_S2 and rate < STILL_RATE_DEV_RAD_S)
 
     def gravity(self, t_ns: int, velocity_m_s: np.ndarray | None = None) -> np.ndarray | None:
         """Unit gravity direction in the LiDAR frame at t, or None while accelerating."""

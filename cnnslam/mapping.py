@@ -105,6 +105,17 @@ def thin_scan(
     makes it some 3x smaller to keep between the odometry and the map passes.
     """
     xyz = np.asarray(xyz, dtype=np.float32)
+    keep = thin_indices(xyz, voxel_size_m, min_range_m, max_range_m)
+    inten = np.zeros(len(keep), np.float32) if intensity is None else intensity[keep]
+    return xyz[keep], np.asarray(inten, np.float32)
+
+
+def thin_indices(
+    xyz: np.ndarray, voxel_size_m: float, min_range_m: float, max_range_m: float
+) -> np.ndarray:
+    """Indices, in sensor order, of the first point per voxel among the points between
+    min_range_m and max_range_m (thin_scan's choice)."""
+    xyz = np.asarray(xyz, dtype=np.float32)
     r2 = np.einsum("ij,ij->i", xyz, xyz)
     ok = (r2 >= min_range_m**2) & (r2 <= max_range_m**2)
     off = int(np.ceil(max_range_m / voxel_size_m)) + 1
@@ -117,13 +128,10 @@ def thin_scan(
         cand = np.flatnonzero(_run_starts(keys) & ok)
         packed = (keys[cand].astype(np.int64) << 32) | cand
         packed.sort()
-        keep = np.sort(packed[_run_starts(packed >> 32)] & 0xFFFFFFFF)  # back in sensor order
-    else:
-        gated = np.flatnonzero(ok)
-        _, first_idx = first_per_voxel(voxel_keys(xyz[gated], voxel_size_m))
-        keep = gated[np.sort(first_idx)]
-    inten = np.zeros(len(keep), np.float32) if intensity is None else intensity[keep]
-    return xyz[keep], np.asarray(inten, np.float32)
+        return np.sort(packed[_run_starts(packed >> 32)] & 0xFFFFFFFF)  # back in sensor order
+    gated = np.flatnonzero(ok)
+    _, first_idx = first_per_voxel(voxel_keys(xyz[gated], voxel_size_m))
+    return gated[np.sort(first_idx)]
 
 
 _STORE_DTYPE = np.dtype([("q", "<i2", 3), ("i", "<f2")])  # a kept point: 8 bytes

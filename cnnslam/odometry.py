@@ -22,6 +22,10 @@ from cnnslam.types import Scan
 log = logging.getLogger(__name__)
 
 MOVING_START_M = 0.1  # a first step longer than this did not stand still
+# Along a direction the geometry cannot see, the CNN-t reads ~0.1 m a sweep while standing:
+# below this it does not contradict an IMU that felt no start.
+STILL_BLIND_STEP_M = 0.3
+STILL_SIGMA_M, STILL_SIGMA_RAD = 1e-3, 1e-4  # the zero-motion factor of a step at rest
 TRAIN_ONE = " or --model, or train one with `cnnslam train` (recipes/README.md)"
 
 
@@ -32,14 +36,73 @@ class Step:
     index: int
     pose: np.ndarray  # (4, 4) the scan in the world (first scan's) frame, before optimisation
     motion: np.ndarray | None  # (4, 4) the scan in the previous one's frame; None for the first
-    rotation_source: str | None  # "imu", "network", "classifier", "constant-velocity"
+    rotation_source: str | None  # "imu", "network", "classifier", "registration", ...
     registered: bool  # the registration was accepted and entered the graph
 
 
+@dataclass
+class _Prediction:
+    """A step's predicted motion and where its parts came from."""
+
+    R: np.ndarray
+    R_cov: np.ndarray
+    rotation_source: str
+    t: np.ndarray
+    t_cov: np.ndarray
+    cnn: bool  # the CNN-t gave t (else constant velocity)
+    asked: bool  # the networks were asked (they run only where registration needs them)
+
+    @property
+    def T(self) -> np.ndarray:
+        return make_pose(self.R, self.t)
+
+
+class OnDemand:
+    """A model loaded on its first use: torch and the checkpoints take seconds, and a log whose
+    registration fixes every step never needs them."""
+
+    def __init__(self, load: Callable[[], object]) -> None:
+        self._load = load
+        self._loaded = False
+        self._value = None
+
+    def get(self):
+        if not self._loaded:
+            self._value, self._loaded = self._load(), True
+        return self._value
+
+
+class RecentFrames:
+    """The last scans and their range images, each encoded on first need."""
+
+    def __init__(self, timer, maxlen: int = 8) -> None:
+        self.encoder = None  # the CNN-t's, once it is loaded
+        self.timer = timer
+        self._items: deque[list] = deque(maxlen=maxlen)  # [scan, image or None]
+
+    def append(self, scan: Scan) -> None:
+        self._items.append([scan, None])
+
+    def scans(self, n: int) -> list[Scan]:
+        return [it[0] for it in list(self._items)[-n:]]
+
+    def images(self, n: int) -> list:
+        """The range images of the last n scans, oldest first ([] without an encoder)."""
+        if self.encoder is None:
+            return []
+        items = list(self._items)[-n:]
+        with self.timer("encode"):  # paper Sec. III-A
+            for it in items:
+                if it[1] is None:
+                    it[1] = self.encoder.encode_scan(it[0])
+        return [it[1] for it in items]
+
+
 class Odometry:
-    """One step per scan, like kiss-icp's register_frame: encode, predict the motion with the
-    CNN-t and the IMU, register the de-skewed scan against the local map from that prediction,
-    and hand the factors to the graph."""
+    """One step per scan, like kiss-icp's register_frame: predict the motion (IMU rotation,
+    constant velocity), register the de-skewed scan against the local map from it, ask the
+    CNN-t where the registration cannot fix the step (a blind direction, a rejected result; every
+    step without registration), and hand the factors to the graph."""
 
     def __init__(
         self,
@@ -57,11 +120,13 @@ class Odometry:
         timer=None,
     ) -> None:
         self.graph = graph
-        self.translation = translation  # TranslationModel, or None: constant velocity
-        self.encoder = translation.encoder() if translation is not None else None
+        # TranslationModel and refiner, or OnDemand loaders of them; None: constant velocity
+        self._translation = translation if isinstance(translation, OnDemand) else None
+        self._refiner = refiner if isinstance(refiner, OnDemand) else None
+        self.translation = None if self._translation else translation
+        self.refiner = None if self._refiner else refiner
         self.rotations = rotations  # RotationSource
         self.registration = registration
-        self.refiner = refiner
         self.use_gravity = use_gravity
         self.gravity_sigma_rad = gravity_sigma_rad
         self.imu_preintegration = imu_preintegration
@@ -73,61 +138,76 @@ class Odometry:
         self.stamps_ns: list[int] = []
         self.registered = 0  # steps whose registration entered the graph
         self.degenerate = 0  # of those, steps where the geometry left a direction open
+        self.cnn_steps = 0  # steps whose translation the CNN-t gave
         self._motion = np.eye(4)  # the last step's motion, for constant velocity
         self._last_dt_s = 0.1  # its duration
         self._period_s: float | None = None  # the shortest step: one sweep
-        self._cnn_step = False  # the CNN-t gave this step's translation
-        self._steps: deque[np.ndarray] = deque(maxlen=refiner.n_previous if refiner else 1)
+        self._recent = RecentFrames(self.timer)
+        self._motions: deque[np.ndarray] = deque(maxlen=8)  # the last steps' final motions
+        self._pushed: int | None = None  # the last scan the CNN-t's stream was given
         self._g_world = np.array([0.0, 0.0, -1.0])
+        self._rest = False  # at rest since the start of the log
+        if self.translation is not None:
+            self._recent.encoder = self.translation.encoder()
 
-    def step(self, scan: Scan) -> Step:
-        """The scan's pose, its factors added to the graph."""
+    def step(self, scan: Scan, points: Scan | None = None) -> Step:
+        """The scan's pose, its factors added to the graph. points: the scan thinned for the
+        registration (pipeline.thin), by default all of it."""
         i = len(self.stamps_ns)
-        with self.timer("encode"):  # paper Sec. III-A
-            image = self.encoder.encode_scan(scan) if self.encoder is not None else None
-        self.rotations.observe(scan, image)
+        self._recent.append(scan)
+        points = scan if points is None else points
         if i == 0:
-            return self._first(scan, image)
+            return self._first(points)
         dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
-        # Predict: CNN-t translation (Sec. III-B), rotation from the IMU or the networks
-        with self.timer("cnn"):
-            t, t_cov = self._translation(image, dt_s)
-        with self.timer("rotation"):
-            R, R_cov, source = self.rotations.between(self.stamps_ns[-1], scan.stamp_ns)
-        if self.refiner is not None and self._cnn_step:
-            self._steps.append(make_pose(R, t))
-            if self.registration is None:  # registered steps refine only where geometry fails
-                with self.timer("refine"):
-                    t = self._refined(t)
-        prediction = make_pose(R, t)
-        guess = self.pose @ prediction
+        gap = self._gap(dt_s)
+        # Predict: IMU rotation and constant velocity; the networks where the registration
+        # cannot fix the step (CNN-t, Sec. III-B), on every step without registration
+        pred = self._predict(scan.stamp_ns, dt_s, gap, ask=self.registration is None)
         # Register: the sweep de-skewed by the prediction, against the local map
         registered = None
         if self.registration is not None:
             with self.timer("register"):
-                xyz = scan.xyz
-                if scan.point_time is not None:
-                    xyz = deskew(xyz, scan.point_time, prediction, scan_period_s=dt_s)
-                registered = self.registration.register(xyz, guess)
+                weak = self.registration.prepare(self._deskewed(points, pred.T, dt_s))
+            if weak:  # a blind direction (a tunnel's axis): the CNN-t holds it
+                pred = self._predict(scan.stamp_ns, dt_s, gap, ask=True)
+            with self.timer("register"):
+                registered = self.registration.align(self.pose @ pred.T)
+            if registered is None and not pred.asked:  # again from the CNN-t's guess
+                pred = self._predict(scan.stamp_ns, dt_s, gap, ask=True)
+                if pred.cnn:
+                    with self.timer("register"):
+                        registered = self.registration.align(self.pose @ pred.T)
             if registered is None and self.registration.last_rejection:
                 self.warn(f"registration rejected ({self.registration.last_rejection})")
-            if (registered is None or registered.degenerate) and self._steps and self._cnn_step:
-                with self.timer("refine"):  # the CNN-t holds this step: its best reading
-                    t = self._refined(t)
-                prediction = make_pose(R, t)
-        # Factors: CNN-t, rotation, registration, gravity (and the full IMU when asked)
+        # Factors: rotation, CNN-t, registration, gravity (and the full IMU when asked)
         with self.timer("graph"):
-            motion = prediction
-            if registered is not None:
+            motion = pred.T
+            still = self._at_rest(i, scan.stamp_ns, pred, registered)
+            if still:  # zero velocity: the pose is held, the CNN-t's reading of noise dropped
+                motion = np.eye(4)
+            elif registered is not None:
                 measured = rigid(inv_pose(self.pose) @ registered.T)
                 if i == 1 and self.rotations.moving_start(measured, scan.stamp_ns):
-                    R, R_cov, _ = self.rotations.between(self.stamps_ns[-1], scan.stamp_ns)
-                    prediction = make_pose(R, t)
-                motion = fuse(measured, registered.information, prediction, R_cov, t_cov)
+                    pred.R, pred.R_cov, _ = self.rotations.between(
+                        self.stamps_ns[-1], scan.stamp_ns
+                    )
+                motion = fuse(measured, registered.information, pred.T, pred.R_cov, pred.t_cov)
             T = rigid(self.pose @ motion)
             self.graph.add_pose(i, T)
-            self.graph.add_rotation(i - 1, i, R, R_cov)
-            self.graph.add_translation(i - 1, i, t, t_cov)
+            if still:
+                registered, pred.cnn = None, False
+                info = np.diag([STILL_SIGMA_RAD**-2] * 3 + [STILL_SIGMA_M**-2] * 3)
+                self.graph.add_relative(i - 1, i, np.eye(4), info)
+            source = pred.rotation_source
+            if registered is not None and source == "constant-velocity":
+                source = "registration"  # no rotation was measured: the registration's holds
+            else:
+                self.graph.add_rotation(i - 1, i, pred.R, pred.R_cov, robust=source != "imu")
+            # Along the geometry's blind directions the preintegrated IMU, whose velocity
+            # carries through, replaces the CNN-t (it holds a tunnel to 0.4 %, the CNN-t 3 %).
+            imu_holds = self.imu_preintegration and registered is not None and registered.degenerate
+            if (pred.cnn or (registered is None and not still)) and not imu_holds:
+                self.graph.add_translation(i - 1, i, pred.t, pred.t_cov)
             if registered is not None:
                 self.graph.add_relative(i - 1, i, measured, registered.information)
                 self.registered += 1
@@ -136,49 +216,121 @@ class Odometry:
         if self.registration is not None:
             with self.timer("register"):
                 self.registration.update(T)
-        if self.refiner is not None and self._steps:
-            self._steps[-1] = motion  # the older frames are warped by the best motion known
+        self.rotations.count(source, motion[:3, :3])
+        self.cnn_steps += pred.cnn
+        self._motions.append(motion)
         self.pose, self._motion, self._last_dt_s = T, motion, dt_s
         self.stamps_ns.append(scan.stamp_ns)
         return Step(i, T, motion, source, registered is not None)
 
     # -- the parts of a step -------------------------------------------------------------------
 
-    def _first(self, scan: Scan, image) -> Step:
-        if self.translation is not None:
-            self.translation.push(image)  # the first frame of the CNN's stream
+    def _first(self, points: Scan) -> Step:
         self.graph.add_pose(0, np.eye(4))  # anchored by the graph's prior
         if self.registration is not None:
-            self.registration.register(scan.xyz, np.eye(4))
+            self.registration.register(points.xyz, np.eye(4))
             self.registration.update(np.eye(4))
-        self.stamps_ns.append(scan.stamp_ns)
+        self.stamps_ns.append(points.stamp_ns)
         return Step(0, np.eye(4), None, None, False)
 
-    def _translation(self, image, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """CNN-t's translation and covariance (its sigma floored); constant velocity without
-        a CNN-t, and over a gap of missing sweeps, which the CNN-t never saw in training."""
-        out = self.translation.push(image) if self.translation is not None else None
+    def _at_rest(self, i: int, stamp_ns: int, pred: _Prediction, registered) -> bool:
+        """The log started at rest (the IMU read a gyro bias there), and since then the IMU
+        felt no start and the geometry saw no step (along its blind directions: the CNN-t read
+        less than a standing CNN-t's noise, STILL_BLIND_STEP_M)."""
+        imu = self.rotations.imu
+        if i == 1:
+            self._rest = imu is not None and imu.bias is not None
+        if not self._rest:
+            return False
+        if registered is None:
+            seen, blind = np.zeros(3), pred.t if pred.cnn else np.zeros(3)
+        else:
+            t = rigid(inv_pose(self.pose) @ registered.T)[:3, 3]
+            W = registered.weak if registered.degenerate else np.zeros((3, 0))
+            seen = t - W @ (W.T @ t)
+            blind = W @ (W.T @ pred.t) if pred.cnn else np.zeros(3)
+        self._rest = (
+            np.linalg.norm(seen) < MOVING_START_M
+            and np.linalg.norm(blind) < STILL_BLIND_STEP_M
+            and imu.still(self.stamps_ns[-1], stamp_ns)
+        )
+        return self._rest
+
+    def _gap(self, dt_s: float) -> bool:
+        """Sweeps are missing before this scan (the step is longer than 1.5 sweeps)."""
         gap = self._period_s is not None and dt_s > 1.5 * self._period_s
         if self._period_s is None or dt_s < self._period_s:
             self._period_s = dt_s
-        self._cnn_step = out is not None and not gap
-        if self._cnn_step:
-            return out[0], floored(out[1], self.t_floor_m2)
-        if gap and out is not None:
-            self.warn("sweeps missing from the log: translation prior from constant velocity")
-        scale = dt_s / self._last_dt_s
-        return self._motion[:3, 3] * scale, self.fallback_cov * max(scale, 1.0) ** 2
+        return gap
 
-    def _refined(self, t: np.ndarray) -> np.ndarray:
+    def _deskewed(self, points: Scan, prediction: np.ndarray, dt_s: float) -> np.ndarray:
+        if points.point_time is None:
+            return points.xyz
+        return deskew(points.xyz, points.point_time, prediction, scan_period_s=dt_s)
+
+    def _predict(self, stamp_ns: int, dt_s: float, gap: bool, ask: bool) -> _Prediction:
+        """The step's motion: rotation from the IMU (or, asked, the networks), translation
+        from the CNN-t when asked (refined where a refiner is loaded), else constant velocity;
+        the CNN-t never takes a gap of missing sweeps, which it never saw in training."""
+        if ask:
+            self._models()
+        recent = self._recent if ask else None
+        with self.timer("rotation"):
+            R, R_cov, source = self.rotations.between(self.stamps_ns[-1], stamp_ns, recent)
+        scale = dt_s / self._last_dt_s
+        t, t_cov = self._motion[:3, 3] * scale, self.fallback_cov * max(scale, 1.0) ** 2
+        out = self._cnn_translation() if ask and not gap else None
+        if ask and gap and self.translation is not None:
+            self.warn("sweeps missing from the log: translation prior from constant velocity")
+        if out is None:
+            return _Prediction(R, R_cov, source, t, t_cov, False, ask)
+        t, t_cov = out[0], floored(out[1], self.t_floor_m2)
+        if self.refiner is not None:
+            with self.timer("refine"):
+                t = self._refined(R, t)
+        return _Prediction(R, R_cov, source, t, t_cov, True, ask)
+
+    def _models(self) -> None:
+        """The CNN-t and the refiner, loaded on first need (None: constant velocity)."""
+        if self._translation is None:
+            return
+        self.translation, self._translation = self._translation.get(), None
+        self.refiner = self._refiner.get() if self._refiner is not None else None
+        self._refiner = None
+        if self.translation is not None:
+            self._recent.encoder = self.translation.encoder()
+
+    def _cnn_translation(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """CNN-t's reading of the newest step; its stream of frames is refilled from the
+        recent scans where it skipped steps the registration fixed alone."""
+        if self.translation is None:
+            return None
+        i = len(self.stamps_ns)
+        if self._pushed == i - 1:
+            images = self._recent.images(1)
+        else:
+            reset = getattr(self.translation, "reset", None)
+            if reset is not None:
+                reset()
+            images = self._recent.images(self.translation.n_previous + 1)
+        with self.timer("cnn"):
+            for image in images[:-1]:
+                self.translation.push(image)
+            out = self.translation.push(images[-1])
+        self._pushed = i
+        return out
+
+    def _refined(self, R: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The newest step's translation refined on the older frames warped by the estimates
         (the refining CNN-t); the first N - 1 steps keep the first pass's."""
         from cnnslam.nn.models import refine_translations
 
         n = self.refiner.n_previous
-        frames = self.rotations.recent_images(n + 1)
-        if len(self._steps) < n or len(frames) < n + 1:
+        frames = self._recent.images(n + 1)
+        if len(self._motions) < n - 1 or len(frames) < n + 1:
             return t
-        steps = np.concatenate([np.eye(4)[None], np.stack(self._steps)])
+        older = list(self._motions)[len(self._motions) - (n - 1) :]
+        steps = np.stack([np.eye(4), *older, make_pose(R, t)])
         return refine_translations(self.refiner, np.stack(frames), steps)[-1][:3, 3].copy()
 
     def _add_imu_factors(self, i: int, stamp_ns: int, velocity_m_s: np.ndarray) -> None:
@@ -236,38 +388,35 @@ def fuse(
 
 
 class RotationSource:
-    """The rotation of each step: the IMU where it covers the step, otherwise CNN-R (or the
-    classifiers of Sec. III-C), otherwise the last step's (constant velocity)."""
+    """The rotation of each step: the IMU where it covers the step, otherwise (when the caller
+    hands the recent frames) CNN-R or the classifiers of Sec. III-C, otherwise the last step's
+    (constant velocity)."""
 
     def __init__(self, imu=None, networks=None, warn: Callable[[str], None] = log.warning):
         self.imu = imu  # imu.ImuRotations or None
         self.networks = networks  # NetworkRotations or None
         self.warn = warn
         self.counts: dict[str, int] = {}
-        self._images: deque = deque(maxlen=8)
-        self._scans: deque[Scan] = deque(maxlen=2)
         self._last = (np.eye(3), np.eye(3) * 0.05**2)
 
-    def observe(self, scan: Scan, image) -> None:
-        """The newest scan and its matrix (the networks read the recent ones)."""
-        self._scans.append(scan)
-        if image is not None:
-            self._images.append(image)
-
-    def recent_images(self, n: int) -> list:
-        return list(self._images)[-n:]
-
-    def between(self, t0_ns: int, t1_ns: int) -> tuple[np.ndarray, np.ndarray, str]:
+    def between(
+        self, t0_ns: int, t1_ns: int, recent: RecentFrames | None = None
+    ) -> tuple[np.ndarray, np.ndarray, str]:
         if self.imu is not None:
             result = self.imu.between(t0_ns, t1_ns)
             if result is not None:
-                return (*result, self._count("imu"))
-            self.warn("IMU gap: rotation of the step from the rotation network")
-        if self.networks is not None and self._images:
-            R, cov, source = self.networks.rotation(list(self._images), self._scans)
-            self._last = (R, cov)
-            return R, cov, self._count(source)
-        return (*self._last, self._count("constant-velocity"))
+                return (*result, "imu")
+        images = recent.images(8) if recent is not None and self.networks is not None else []
+        if images:
+            if self.imu is not None:
+                self.warn("IMU gap: rotation of the step from the rotation network")
+            return self.networks.rotation(images, recent.scans(2))
+        return (*self._last, "constant-velocity")
+
+    def count(self, source: str, R: np.ndarray) -> None:
+        """The step's rotation R is done, from source: counted, and the next constant velocity."""
+        self.counts[source] = self.counts.get(source, 0) + 1
+        self._last = (R, self._last[1])
 
     def moving_start(self, first_step: np.ndarray, stamp_ns: int) -> bool:
         """The first step moved (registration says so): the quiet IMU of the first second was a
@@ -278,12 +427,7 @@ class RotationSource:
             return False
         self.warn("the log starts moving: no gyro bias from its first second")
         self.imu.bias = None
-        self.counts["imu"] -= 1  # the step's rotation is taken again
         return True
-
-    def _count(self, source: str) -> str:
-        self.counts[source] = self.counts.get(source, 0) + 1
-        return source
 
 
 class NetworkRotations:

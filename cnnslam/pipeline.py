@@ -16,13 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
+from cnnslam import odometry
 from cnnslam.config import Config, dump_config
 from cnnslam.errors import InputError
 from cnnslam.io.atomic import atomic_write
 from cnnslam.io.registry import open_log
 from cnnslam.io.trajectory import write_kitti_poses, write_tum
 from cnnslam.lidar.rings import RingFiller
-from cnnslam.mapping import ScanStore, deskew, thin_scan, voxel_map
+from cnnslam.mapping import ScanStore, deskew, thin_indices, thin_scan, voxel_map
 
 log = logging.getLogger(__name__)
 
@@ -41,6 +42,7 @@ class MapSummary:
     map_points: int = 0
     rings: str | None = None  # where the ring index came from
     translation_source: str = "CNN-t"
+    cnn_steps: int = 0  # steps whose translation the CNN-t read (with registration: the blind ones)
     rotation_source: dict = field(default_factory=dict)
     registered: int | None = None  # steps whose registration was accepted (None: off)
     degenerate: int = 0  # registered steps along whose weak direction the CNN and IMU held
@@ -98,7 +100,8 @@ STAGES = {
     "refine": "CNN-t refinement",
     "register": "registration",
     "graph": "graph building",
-    "thin": "sweeps de-skewed and thinned (beside the odometry)",
+    "thin": "sweeps thinned for registration and map (by the reader)",
+    "keep": "map sweeps de-skewed and stored (beside the odometry)",
     "map": "map building",
     "optimize": "optimisation",
     "write": "writing results",
@@ -171,15 +174,16 @@ class Mapper:
 
     def _build_odometry(self) -> None:
         """The models, the rotation source, the registration and the graph of the config."""
-        from cnnslam import odometry
         from cnnslam.graph import pose_graph
         from cnnslam.imu import imu_rotations
 
         cfg = self.config
         with self.timer("load"):
             self.graph = pose_graph(cfg.graph, cfg.imu)
-            self.translation_model = odometry.translation_model(cfg.model)
-            self.refiner = odometry.translation_refiner(cfg.model, self.translation_model)
+            # The CNN-t and its refiner load on first need (seconds of torch): with registration,
+            # only a step the geometry cannot fix asks for them.
+            self._translation = odometry.OnDemand(self._load_translation)
+            refiner = odometry.OnDemand(self._load_refiner)
             imu = imu_rotations(cfg.imu, self.imu, cfg.odometry.rotation_sigma_floor_rad)
             networks = odometry.NetworkRotations(
                 cfg.model.rotation_checkpoint, cfg.model.rotation_classifiers, cfg.model.threads
@@ -191,10 +195,10 @@ class Mapper:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
         self.odometry = odometry.Odometry(
             self.graph,
-            self.translation_model,
+            self._translation,
             self.rotations,
             registration=reg,
-            refiner=self.refiner,
+            refiner=refiner,
             use_gravity=cfg.imu.use_gravity,
             gravity_sigma_rad=cfg.imu.gravity_sigma_rad,
             imu_preintegration=cfg.graph.imu_mode == "preintegration",
@@ -204,24 +208,37 @@ class Mapper:
             timer=self.timer,
         )
 
+    def _timed_load(self, load, *args):
+        with self.timer("load"):
+            return load(self.config.model, *args)
+
+    def _load_translation(self):
+        """The CNN-t, or None where it cannot read this sensor (see _check_sensor)."""
+        return self._check_sensor(self._timed_load(odometry.translation_model))
+
+    def _load_refiner(self):
+        first = self._translation.get()
+        return None if first is None else self._timed_load(odometry.translation_refiner, first)
+
     def _run_odometry(self) -> None:
         """The one pass over the log: each scan's step, and its sweep kept for the map."""
         # The kept sweeps make the map and the local maps of loop closure.
         keep = self.config.output.write_map or self.config.loops.enabled
         keeper = _MapKeeper(self) if keep else None
         self._store = keeper.store if keeper else None
+        thinning = _thinning(self.config, keep)
         try:
-            for scan in self._timed_iter(self._scans(), "read"):
+            for scan, points in self._timed_iter(self._scans(thinning), "read"):
                 if self._stop_requested:
                     raise KeyboardInterrupt
-                if len(self.odometry.stamps_ns) == 0:
-                    self._check_sensor(scan)
-                step = self.odometry.step(scan)
+                if len(self.odometry.stamps_ns) == 0 and self.config.model.checkpoint:
+                    self._translation.get()  # a model the user named: checked at once
+                step = self.odometry.step(scan, points)
                 if self.config.graph.mode == "incremental":
                     with self.timer("graph"):
                         self.graph.update()
                 if keeper is not None:
-                    keeper.keep(step, scan)
+                    keeper.keep(step, points)
                 if self.progress is not None:
                     self.progress(step.index + 1, self._expected_scans())
         except KeyboardInterrupt:
@@ -238,28 +255,41 @@ class Mapper:
         if self.odometry.registration is not None:
             self.summary.registered = self.odometry.registered
             self.summary.degenerate = self.odometry.degenerate
-        self.summary.translation_source = (
-            "CNN-t" if self.odometry.translation is not None else "constant velocity"
-        )
+        self.summary.cnn_steps = self.odometry.cnn_steps
+        if self.odometry.cnn_steps:
+            self.summary.translation_source = "CNN-t"
+        elif self.odometry.registration is not None:
+            self.summary.translation_source = "registration"
+        else:
+            self.summary.translation_source = "constant velocity"
 
-    def _check_sensor(self, scan) -> None:
+    def _check_sensor(self, translation):
         """A CNN-t trained for another beam count cannot read this sensor: the translation
         prior becomes constant velocity (the registration and the IMU carry the odometry)."""
-        rings = self.odometry.encoder.n_rings
+        rings = translation.encoder().n_rings
         n = self.ring_filler.n_rings
+        adapted = getattr(translation, "adapted", None)
+        if n is not None and n != rings and adapted is not None:
+            raise InputError(
+                f"{translation.path}: adapted for {rings}-beam scans "
+                f"({', '.join(adapted.get('sensor') or ['?'])}), {self.log_path.name} has {n} "
+                "beams; adapt a model on this sensor's logs (cnnslam adapt), or map without it"
+            )
         if n is not None and n != rings:
             self._warn(
                 f"the CNN-t reads {rings}-beam scans, this sensor has {n} beams: translation "
                 "prior from constant velocity"
             )
-            self.odometry.translation = self.odometry.encoder = self.odometry.refiner = None
+            return None
+        return translation
 
     @property
     def stamps_ns(self) -> list[int]:
         return self.odometry.stamps_ns
 
-    def _scans(self):
-        """Scans of the log after the configured skip, up to max_scans, with rings filled."""
+    def _scans(self, thinning: tuple[float, float, float] | None):
+        """Scans of the log after the configured skip, up to max_scans, with rings filled, each
+        with its sweep thinned (voxel m, range gate m) for registration and map (or itself)."""
         cfg = self.config.input
         n_used = 0
         for k, scan in enumerate(self.reader):
@@ -271,7 +301,13 @@ class Mapper:
                 self._warn(f"scans with fewer than {cfg.min_points_per_scan} points skipped")
                 continue
             n_used += 1
-            yield self.ring_filler(scan)
+            scan = self.ring_filler(scan)
+            if thinning is None:
+                yield scan, scan
+                continue
+            with self.timer("thin"):
+                points = scan.select(thin_indices(scan.xyz, *thinning))
+            yield scan, points
 
     def _close_loops(self) -> None:
         """Where the drive comes back to a place: candidates between the local maps of the kept
@@ -390,11 +426,26 @@ class Mapper:
         self.summary.warnings.append({"message": message, "count": 1})
 
 
+def _thinning(cfg: Config, keep: bool) -> tuple[float, float, float] | None:
+    """Voxel (m) and range gate (m) of the one thinning every sweep gets, for the registration
+    (voxels at most half its own, so the means of its voxels barely move) and the map."""
+    parts = []
+    if cfg.odometry.registration:
+        r = cfg.registration
+        parts.append((r.downsample_m / 2, r.min_range_m, r.max_range_m))
+    if keep:
+        m = cfg.mapping
+        parts.append((m.voxel_size_m, m.min_range_m, m.max_range_m))
+    if not parts:
+        return None
+    return min(p[0] for p in parts), min(p[1] for p in parts), max(p[2] for p in parts)
+
+
 class _MapKeeper:
-    """Each sweep de-skewed with its step's motion (the first with the second step's, so it
-    waits for it), thinned and stored by a worker thread whose numpy work overlaps the CNN and
-    the reader. The odometry's motion, not the optimised one: the two differ by millimetres
-    over a sweep, and one read of the log is saved."""
+    """Each thinned sweep de-skewed with its step's motion (the first with the second step's,
+    so it waits for it), cut to the map's voxels and range, and stored by a worker thread whose
+    numpy work overlaps the odometry and the reader. The odometry's motion, not the optimised
+    one: the two differ by millimetres over a sweep, and one read of the log is saved."""
 
     def __init__(self, mapper: Mapper) -> None:
         self.cfg = mapper.config.mapping
@@ -422,7 +473,7 @@ class _MapKeeper:
     def _store_sweep(self, item) -> None:
         k, scan, motion, period_s = item
         cfg = self.cfg
-        with self.timer("thin"):
+        with self.timer("keep"):
             xyz = scan.xyz
             if cfg.deskew and scan.point_time is not None:
                 xyz = deskew(xyz, scan.point_time, motion, scan_period_s=period_s)

@@ -22,6 +22,7 @@ class Registered:
     information: np.ndarray  # (6, 6) rotation then translation, right perturbation of T
     inliers: float  # fraction of the scan's points with a correspondence in the map
     degenerate: int = 0  # translation directions the geometry does not fix (a tunnel's axis)
+    weak: np.ndarray | None = None  # (3, degenerate) those directions, in the scan's frame
 
 
 class Registration:
@@ -69,6 +70,7 @@ class Registration:
         self._map.set_lru(horizon=map_horizon_scans, clear_cycle=10)
         self._empty = True
         self._cloud = None  # the last preprocessed scan, inserted by update()
+        self._weak = np.zeros((3, 0))  # its open translation directions
         self.last_rejection: str | None = None
 
     def _preprocess(self, xyz: np.ndarray):
@@ -87,8 +89,20 @@ class Registration:
     def register(self, xyz: np.ndarray, guess: np.ndarray) -> Registered | None:
         """The pose of the (de-skewed) scan xyz in the map, started from guess; None when the
         map is empty or the result is rejected (the reason in last_rejection)."""
-        self.last_rejection = None
+        self.prepare(xyz)
+        return self.align(guess)
+
+    def prepare(self, xyz: np.ndarray) -> int:
+        """Preprocess the (de-skewed) scan for align() and update(); the number of translation
+        directions its surfaces leave open, known before aligning (the CNN is asked there)."""
         self._cloud = self._preprocess(xyz)
+        self._weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
+        return self._weak.shape[1]
+
+    def align(self, guess: np.ndarray) -> Registered | None:
+        """The pose of the prepared scan in the map, started from guess; None when the map is
+        empty or the result is rejected (the reason in last_rejection)."""
+        self.last_rejection = None
         n = self._cloud.size()
         if self._empty or n == 0:
             return None
@@ -112,10 +126,9 @@ class Registration:
         if self.last_rejection is not None:
             return None
         H = np.asarray(res.H) * self.information_scale
-        weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
-        information = without_directions(0.5 * (H + H.T), weak)
-        degenerate = weak.shape[1]
-        return Registered(T=T, information=information, inliers=inliers, degenerate=degenerate)
+        information = without_directions(0.5 * (H + H.T), self._weak)
+        degenerate = self._weak.shape[1]
+        return Registered(T, information, inliers, degenerate, self._weak)
 
     def update(self, T: np.ndarray) -> None:
         """Add the scan last given to register() to the map at its final pose T."""

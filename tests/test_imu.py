@@ -71,3 +71,23 @@ def test_gaps_detected():
     holed = ImuSamples(imu.stamp_ns[keep], imu.gyro[keep], imu.accel[keep])
     assert find_gaps(holed, 100_000_000, 200_000_000, max_gap_s=0.05)
     assert find_gaps(imu, 1_900_000_000, 2_100_000_000, max_gap_s=0.05)  # past the end
+
+
+def test_still_holds_at_rest_and_ends_at_the_first_push():
+    """At rest for 2 s (a gyro bias read there), then 0.5 m/s^2 forward: still() is true for
+    every step before the push and false for the step the push falls in and after."""
+    from cnnslam.config import ImuConfig
+    from cnnslam.imu import imu_rotations
+
+    imu = _imu(seconds=4.0, gyro=(0.001, -0.002, 0.0015), noise=1e-4)
+    imu.accel[imu.stamp_ns >= int(2.05e9), 0] += 0.5
+    rot = imu_rotations(ImuConfig(), imu)
+    assert rot.bias is not None
+    steps = [(int(t * 1e9), int((t + 0.1) * 1e9)) for t in np.arange(0.0, 3.0, 0.1)]
+    still = [rot.still(t0, t1) for t0, t1 in steps]
+    assert all(still[:20]) and not any(still[20:])
+    # A turn in place is no rest either.
+    imu = _imu(seconds=4.0)
+    imu.gyro[imu.stamp_ns >= int(2.05e9), 2] += 0.05
+    rot = imu_rotations(ImuConfig(), imu)
+    assert rot.still(int(1.0e9), int(1.1e9)) and not rot.still(int(2.0e9), int(2.1e9))

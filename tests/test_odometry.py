@@ -62,3 +62,77 @@ def test_a_gap_of_missing_sweeps_takes_constant_velocity():
     assert any("sweeps missing" in w for w in warnings)
     after = odo.step(_scan(0.6))  # one sweep again: the CNN-t's step
     np.testing.assert_allclose(after.motion[:3, 3], [1.0, 0.0, 0.0])
+
+
+class FakeRegistration:
+    """A stand-in registration that measures every step as 0.9 m forward, blind along x
+    (degenerate) on the steps in `blind`, rejected on those in `rejected`."""
+
+    def __init__(self, blind=(), rejected=()) -> None:
+        self.blind, self.rejected = set(blind), set(rejected)
+        self.k, self.pose, self.last_rejection = 0, np.eye(4), None
+
+    def register(self, xyz, guess):
+        self.prepare(xyz)
+        return self.align(guess)
+
+    def prepare(self, xyz) -> int:
+        self.k += 1
+        return int(self.k - 1 in self.blind)
+
+    def align(self, guess):
+        from cnnslam.registration import Registered, without_directions
+
+        step = self.k - 1
+        if step == 0 or step in self.rejected:
+            self.last_rejection = "few points matched the local map" if step else None
+            return None
+        self.last_rejection = None
+        T = self.pose.copy()
+        T[0, 3] += 0.9
+        weak = np.eye(3)[:, :1] if step in self.blind else np.zeros((3, 0))
+        info = without_directions(np.eye(6) * 1e8, weak)
+        return Registered(T, info, 1.0, weak.shape[1], weak)
+
+    def update(self, T) -> None:
+        self.pose = T
+
+
+def test_the_cnn_is_asked_only_where_the_registration_cannot_fix_the_step():
+    warnings: list = []
+    cnn = StepCnn()
+    rotations = RotationSource(imu=None, networks=None, warn=warnings.append)
+    reg = FakeRegistration(blind={3}, rejected={5})
+    odo = Odometry(PoseGraph(), cnn, rotations, registration=reg, warn=warnings.append)
+    steps = [odo.step(_scan(0.1 * k)) for k in range(7)]
+    x = [s.motion[0, 3] for s in steps[1:]]
+    # the registration's 0.9 m where it sees, the CNN-t's 1 m along the blind axis and where
+    # the registration was rejected (its stream refilled with the frame before: two pushes)
+    np.testing.assert_allclose(x, [0.9, 0.9, 1.0, 0.9, 1.0, 0.9], atol=0.005)
+    assert odo.cnn_steps == 2 and cnn.pushed == 4
+    assert [s.rotation_source for s in steps[1:]].count("registration") == 5  # no IMU
+    assert any("rejected" in w for w in warnings)
+
+
+def test_a_start_at_rest_holds_the_pose_until_the_imu_feels_the_push():
+    """The IMU stands still for 2 s, then pushes forward: a CNN-t reading 0.1 m of noise a
+    step is not taken while at rest, and its 1 m steps are once the car moves."""
+    from cnnslam.config import ImuConfig
+    from cnnslam.imu import imu_rotations
+    from cnnslam.types import ImuSamples
+
+    t = np.arange(0.0, 4.0, 0.01)
+    accel = np.tile([0.0, 0.0, 9.80665], (len(t), 1))
+    accel[t >= 2.05, 0] += 2.0
+    imu = ImuSamples((t * NS).astype(np.int64), np.zeros((len(t), 3)), accel)
+
+    class NoisyCnn(StepCnn):
+        def push(self, image):
+            out = super().push(image)
+            return out if out is None or self.pushed > 21 else (out[0] * 0.1, out[1])
+
+    rotations = RotationSource(imu=imu_rotations(ImuConfig(), imu))
+    odo = Odometry(PoseGraph(), NoisyCnn(), rotations, use_gravity=False)
+    steps = [odo.step(_scan(0.1 * k)) for k in range(25)]
+    assert all(np.allclose(s.motion, np.eye(4)) for s in steps[1:20])
+    assert all(s.motion[0, 3] > 0.09 for s in steps[21:])

@@ -222,15 +222,13 @@ def test_without_imu_rotation_comes_from_the_network(drive, tmp_path, monkeypatc
 def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
     log, gt = drive
 
-    class Interrupting(OracleTranslations):
-        def push(self, image):
-            if self.n == 12:
-                raise KeyboardInterrupt
-            return super().push(image)
+    def interrupt(done: int, total) -> None:  # Ctrl-C after the 12th scan
+        if done == 12:
+            raise KeyboardInterrupt
 
-    monkeypatch.setattr(odometry, "translation_model", lambda cfg: Interrupting(gt))
+    monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
-    summary = Mapper(load_config(), log, tmp_path).run()
+    summary = Mapper(load_config(), log, tmp_path, progress=interrupt).run()
     assert summary.interrupted and summary.scans == 12
     assert read_kitti_poses(tmp_path / "poses_kitti.txt").shape == (12, 4, 4)
     assert len(read_ply(tmp_path / "map.ply")["x"]) > 1000

@@ -269,3 +269,19 @@ def test_weak_directions_are_those_no_surface_faces():
     # One surface in twenty across the axis (posts, a facade's recesses): not degenerate.
     across = np.tile([1.0, 0.0, 0.0], (50, 1))
     assert weak_directions(np.concatenate([n, across]), 0.01).shape == (3, 0)
+
+
+def test_prepare_tells_the_blind_axis_before_aligning():
+    """prepare() counts the open directions from the scan alone (the CNN is asked before the
+    alignment), and align() after it gives what register() gives."""
+    P = _corridor()
+    reg = _mapped(P)
+    scan = _seen_from(P, CORRIDOR_TRUTH)
+    assert reg.prepare(scan) == 1
+    prepared = reg.align(CORRIDOR_GUESS)
+    both = _mapped(P).register(scan, CORRIDOR_GUESS)
+    np.testing.assert_allclose(prepared.T, both.T, atol=1e-4)
+    assert prepared.weak.shape == (3, 1) and abs(prepared.weak[0, 0]) > 0.99  # the x axis
+    street = _street()
+    reg = _mapped(street)
+    assert reg.prepare(_seen_from(street, TRUTH)) == 0
