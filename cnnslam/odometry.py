@@ -202,7 +202,11 @@ class Odometry:
             if registered is not None and source == "constant-velocity":
                 source = "registration"  # no rotation was measured: the registration's holds
             else:
-                self.graph.add_rotation(i - 1, i, pred.R, pred.R_cov, robust=source != "imu")
+                # With velocity states the IMU's rotations go in Gaussian (a kernel at their
+                # 1e-5 rad lets the attitude slip and gravity leak into the velocity); without,
+                # robust, so that a loop can still bend back an uncorrected gyro drift.
+                gaussian = source == "imu" and self.imu_preintegration
+                self.graph.add_rotation(i - 1, i, pred.R, pred.R_cov, robust=not gaussian)
             # Along the geometry's blind directions the preintegrated IMU, whose velocity
             # carries through, replaces the CNN-t (it holds a tunnel to 0.4 %, the CNN-t 3 %).
             imu_holds = self.imu_preintegration and registered is not None and registered.degenerate
@@ -490,13 +494,25 @@ def translation_refiner(cfg, first):
     if not cfg.refine:
         return None
     off = ", or model.refine: false"
-    path = _checkpoint(
-        cfg.refine_checkpoint,
-        shipped.REFINER,
-        "refining translation",
-        "model.refine_checkpoint",
-        off,
-    )
+    adapted = first.adapted
+    if cfg.refine_checkpoint is None and adapted is not None and first.path is not None:
+        # An adapted CNN-t brings the refiner trained on its own errors, or none.
+        if not adapted.get("refiner"):
+            return None
+        path = first.path.with_name(adapted["refiner"])
+        if not path.is_file():
+            raise CheckpointError(
+                f"{path}: the refiner of the adapted {first.path.name} is missing (keep the "
+                f"two files together{off})"
+            )
+    else:
+        path = _checkpoint(
+            cfg.refine_checkpoint,
+            shipped.REFINER,
+            "refining translation",
+            "model.refine_checkpoint",
+            off,
+        )
     refiner = TranslationModel.load(path, threads=cfg.threads)
     if refiner.settings != first.settings:
         raise CheckpointError(
