@@ -141,7 +141,7 @@ def test_cli_adapt_and_info(vlp16_log, tmp_path, monkeypatch):
     r = CliRunner().invoke(app, ["info", str(tmp_path / "m.pt")])
     assert r.exit_code == 0 and "16 beams" in r.output and "Held out:   14 frames" in r.output
     meta = json.loads(json.dumps(load_checkpoint(tmp_path / "m.pt").meta))  # plain JSON
-    assert meta["adapted"]["minutes"] > 0
+    assert 0 < meta["adapted"]["minutes"] < 1  # one short epoch
 
 
 def test_a_log_without_labels_is_mapped_and_a_16_beam_head_starts_from_the_shipped_cnn(

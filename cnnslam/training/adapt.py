@@ -149,7 +149,7 @@ def adapt(
         refiner=None if r_out is None else str(r_out),
         n_rings=n_rings,
         logs=[d.record() for d in drives],
-        minutes=round(spent, 2),
+        minutes=round(spent, 4),
         held_out={
             "frames": sum(d.held for d in drives),
             "share": holdout,
