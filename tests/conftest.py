@@ -12,7 +12,7 @@ import pytest
 KITTI_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "kitti_odometry"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def kitti_dir() -> Path:
     """The shared KITTI odometry folder (poses/, sequences/00 with two scans)."""
     if not (KITTI_DIR / "sequences" / "00" / "velodyne" / "000000.bin").is_file():
@@ -20,7 +20,7 @@ def kitti_dir() -> Path:
     return KITTI_DIR
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def kitti_seq00(kitti_dir: Path) -> Path:
     return kitti_dir / "sequences" / "00"
 

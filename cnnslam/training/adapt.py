@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from cnnslam.errors import ConfigError, InputError
-from cnnslam.geometry import inv_pose
+from cnnslam.geometry import step_motions
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoded_set import encoded_files, is_complete
 from cnnslam.lidar.encoding import Encoder, EncoderSettings
@@ -334,18 +334,14 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
         )
     for a in arrays:
         a.flush()
-    sensor = getattr(fill, "method", None) or "ring field"
-    steps = np.einsum("kij,kjl->kil", inv_pose_stack(poses[:-1]), poses[1:])
+    sensor = f"{enc.n_rings} beams, rings from {getattr(fill, 'method', None) or 'ring field'}"
     for stem_k, (lo, hi) in ((train_stem, (0, n - held)), (held_stem, (n - held, n))):
-        motion = np.tile(np.eye(4), (hi - lo, 1, 1))
-        motion[1:] = steps[lo : hi - 1]
-        _finish(stem_k, motion, {"encoder": enc.settings.to_dict(), "log": str(path)})
+        meta = {"encoder": enc.settings.to_dict(), "log": str(path)}
+        _finish(stem_k, step_motions(poses[lo:hi]), meta)
     with atomic_write(meta_path) as f:
-        json.dump({"n_rings": enc.n_rings, "sensor": f"{enc.n_rings} beams, rings from {sensor}"},
-                  f)  # fmt: skip
+        json.dump({"n_rings": enc.n_rings, "sensor": sensor}, f)
     log.info("encoded %s: %d frames (%d held out) in %s", path.name, n, held, stem.parent)
-    return _Drive(path, train_stem, held_stem, enc.n_rings, n, held,
-                  f"{enc.n_rings} beams, rings from {sensor}")  # fmt: skip
+    return _Drive(path, train_stem, held_stem, enc.n_rings, n, held, sensor)
 
 
 def _label_of(stamp_ns: int, stamps: np.ndarray, order: np.ndarray) -> int | None:
@@ -354,11 +350,6 @@ def _label_of(stamp_ns: int, stamps: np.ndarray, order: np.ndarray) -> int | Non
     near = [order[i] for i in (j - 1, j) if 0 <= i < len(order)]
     k = min(near, key=lambda i: abs(int(stamps[i]) - stamp_ns), default=None)
     return None if k is None or abs(int(stamps[k]) - stamp_ns) > 1_000_000 else int(k)
-
-
-def inv_pose_stack(T: np.ndarray) -> np.ndarray:
-    """inv_pose of each pose of a stack (K, 4, 4)."""
-    return np.stack([inv_pose(t) for t in T]) if len(T) else np.zeros((0, 4, 4))
 
 
 def _open_arrays(train_stem: Path, held_stem: Path, n: int, held: int, enc: Encoder):
