@@ -102,6 +102,11 @@ class RegistrationConfig(_Section):
         "translation directions that the scan's surface normals face less than this fraction "
         "of the most-faced one are left to the CNN and IMU (a tunnel's axis)",
     )
+    min_point_share: float = _opt(
+        0.25,
+        "scans left with fewer points than this share of the recent scans' (a sensor blinded "
+        "by a passing truck) are not registered: the CNN and IMU hold the step",
+    )
     threads: int = _opt(2, "OpenMP threads of small_gicp")
 
 

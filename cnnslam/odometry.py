@@ -559,5 +559,6 @@ def registration(cfg):
         max_jump_deg=cfg.max_jump_deg,
         information_scale=cfg.information_scale,
         degeneracy_ratio=cfg.degeneracy_ratio,
+        min_point_share=cfg.min_point_share,
         num_threads=cfg.threads,
     )

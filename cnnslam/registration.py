@@ -13,6 +13,8 @@ from cnnslam.geometry import inv_pose, rotation_angle
 
 log = logging.getLogger(__name__)
 
+SIZE_HISTORY = 20  # scans whose median size is the usual one (a lasting change of scene is)
+
 
 @dataclass
 class Registered:
@@ -29,9 +31,9 @@ class Registration:
     """De-skewed scans against a Gaussian voxel map of the recent scans, in the world frame.
 
     The map forgets voxels no scan has touched for `map_horizon_scans` insertions, so its memory
-    is bounded by the area of the last few hundred metres. A result is rejected (None) when few
-    points found the map, or when it lands far from the prediction: the caller then keeps the
-    prediction.
+    is bounded by the area of the last few hundred metres. A result is rejected (None) when the scan
+    holds far fewer points than the recent ones, when few of them found the map, or when it
+    lands far from the prediction: the caller then keeps the prediction.
     """
 
     def __init__(
@@ -49,6 +51,7 @@ class Registration:
         max_jump_deg: float = 5.0,
         information_scale: float = 1.0,
         degeneracy_ratio: float = 0.01,
+        min_point_share: float = 0.25,
         num_threads: int = 2,
     ) -> None:
         import small_gicp
@@ -65,6 +68,7 @@ class Registration:
         self.max_jump_rad = np.radians(max_jump_deg)
         self.information_scale = information_scale
         self.degeneracy_ratio = degeneracy_ratio
+        self.min_point_share = min_point_share
         self.num_threads = num_threads
         self._map = small_gicp.GaussianVoxelMap(map_voxel_m)
         self._map.set_lru(horizon=map_horizon_scans, clear_cycle=10)
@@ -72,6 +76,7 @@ class Registration:
         self._cloud = None  # the last preprocessed scan, inserted by update()
         self._weak = np.zeros((3, 0))  # its open translation directions
         self.last_rejection: str | None = None
+        self._sizes: list[int] = []  # the points of the last scans prepared, this one last
 
     def _preprocess(self, xyz: np.ndarray):
         """The scan downsampled, with each point's covariance (GICP) and normal (degeneracy)."""
@@ -96,6 +101,7 @@ class Registration:
         """Preprocess the (de-skewed) scan for align() and update(); the number of translation
         directions its surfaces leave open, known before aligning (the CNN is asked there)."""
         self._cloud = self._preprocess(xyz)
+        self._sizes = [*self._sizes[-SIZE_HISTORY:], self._cloud.size()]
         self._weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
         return self._weak.shape[1]
 
@@ -105,6 +111,12 @@ class Registration:
         self.last_rejection = None
         n = self._cloud.size()
         if self._empty or n == 0:
+            return None
+        usual = int(np.median(self._sizes[:-1])) if len(self._sizes) > 1 else 0
+        if n < self.min_point_share * usual:
+            # A sensor blinded for a sweep (a truck alongside): what little it saw fits the
+            # map somewhere, and an unconstrained fit errs by decimetres
+            self.last_rejection = f"few points in the scan ({n}, the recent scans {usual})"
             return None
         res = self._sg.align(
             self._map,

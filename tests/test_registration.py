@@ -10,7 +10,12 @@ import pytest
 from cnnslam.geometry import inv_pose, make_pose, rotation_angle, so3_exp
 from cnnslam.graph import PoseGraph
 from cnnslam.odometry import fuse
-from cnnslam.registration import Registration, weak_directions, without_weak_directions
+from cnnslam.registration import (
+    SIZE_HISTORY,
+    Registration,
+    weak_directions,
+    without_weak_directions,
+)
 
 CNN_X_M = 0.7  # the CNN's step along the corridor
 CNN_SIGMA_M = 0.02  # 2 cm, a confident CNN-t
@@ -150,6 +155,26 @@ def test_scan_that_does_not_overlap_the_map_is_rejected(street):
     assert reg.register(scan, GUESS) is None
     assert reg.last_rejection == "few points matched the local map"
 
+
+
+def test_a_blinded_scan_is_rejected_but_a_lasting_sparse_scene_is_not(street):
+    scan = _seen_from(street, TRUTH)
+    reg = _mapped(street)
+    for _ in range(3):
+        assert reg.register(scan, GUESS) is not None
+    # A truck alongside: one sweep sees only a pole and a wall nearby (~3 % of the points).
+    near = street[np.linalg.norm(street[:, :2] - [8.4, 3.4], axis=1) < 4.0]
+    blinded = _seen_from(near, TRUTH)
+    assert reg.register(blinded, GUESS) is None
+    assert reg.last_rejection.startswith("few points in the scan (")
+    # Kept sparse, it becomes the usual scene within about half the history: registered again.
+    results = [reg.register(blinded, TRUTH) for _ in range(SIZE_HISTORY)]
+    assert results[-1] is not None, reg.last_rejection
+    assert sum(r is None for r in results) <= SIZE_HISTORY // 2 + 1
+    # The same sweep with the share check off is fitted (the guard, not the fit, refused it).
+    reg = _mapped(street, min_point_share=0.0)
+    reg.register(scan, GUESS)
+    assert reg.register(blinded, TRUTH) is not None
 
 # -- a corridor: registration is blind along its axis ----------------------------------------
 
