@@ -168,11 +168,15 @@ class Odometry:
         if self.registration is not None:
             with self.timer("register"):
                 weak = self.registration.prepare(self._deskewed(points, pred.T, dt_s))
-            if weak:  # a blind direction (a tunnel's axis): the CNN-t holds it
+            # A scan with too few points is neither registered nor read by the CNN-t (its
+            # range image is as empty): the IMU and constant velocity carry the step
+            sparse = bool(self.registration.sparse)
+            if weak and not sparse:  # a blind direction (a tunnel's axis): the CNN-t holds it
                 pred = self._predict(scan.stamp_ns, dt_s, gap, ask=True)
             with self.timer("register"):
                 registered = self.registration.align(self.pose @ pred.T)
-            if registered is None and not pred.asked:  # again from the CNN-t's guess
+            if registered is None and not pred.asked and not sparse:
+                # again, from the CNN-t's guess
                 pred = self._predict(scan.stamp_ns, dt_s, gap, ask=True)
                 if pred.cnn:
                     with self.timer("register"):

@@ -77,6 +77,7 @@ class Registration:
         self._weak = np.zeros((3, 0))  # its open translation directions
         self.last_rejection: str | None = None
         self._sizes: list[int] = []  # the points of the last scans prepared, this one last
+        self.sparse = ""  # why the prepared scan holds too few points to register, if it does
 
     def _preprocess(self, xyz: np.ndarray):
         """The scan downsampled, with each point's covariance (GICP) and normal (degeneracy)."""
@@ -99,9 +100,15 @@ class Registration:
 
     def prepare(self, xyz: np.ndarray) -> int:
         """Preprocess the (de-skewed) scan for align() and update(); the number of translation
-        directions its surfaces leave open, known before aligning (the CNN is asked there)."""
+        directions its surfaces leave open, known before aligning (the CNN is asked there);
+        `sparse` says whether it holds too few points to be registered at all."""
         self._cloud = self._preprocess(xyz)
-        self._sizes = [*self._sizes[-SIZE_HISTORY:], self._cloud.size()]
+        n = self._cloud.size()
+        usual = int(np.median(self._sizes)) if self._sizes else 0
+        self._sizes = [*self._sizes[-SIZE_HISTORY + 1 :], n]
+        # A sensor blinded for a sweep (a truck alongside): what little it saw fits the map
+        # somewhere, and an unconstrained fit errs by decimetres
+        self.sparse = f"{n}, the recent scans {usual}" if n < self.min_point_share * usual else ""
         self._weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
         return self._weak.shape[1]
 
@@ -112,11 +119,8 @@ class Registration:
         n = self._cloud.size()
         if self._empty or n == 0:
             return None
-        usual = int(np.median(self._sizes[:-1])) if len(self._sizes) > 1 else 0
-        if n < self.min_point_share * usual:
-            # A sensor blinded for a sweep (a truck alongside): what little it saw fits the
-            # map somewhere, and an unconstrained fit errs by decimetres
-            self.last_rejection = f"few points in the scan ({n}, the recent scans {usual})"
+        if self.sparse:
+            self.last_rejection = f"few points in the scan ({self.sparse})"
             return None
         res = self._sg.align(
             self._map,

@@ -310,3 +310,46 @@ def test_prepare_tells_the_blind_axis_before_aligning():
     street = _street()
     reg = _mapped(street)
     assert reg.prepare(_seen_from(street, TRUTH)) == 0
+
+
+class ZeroCnn:
+    """A stand-in CNN-t that reads a standstill, as it would from an almost empty range image."""
+
+    n_previous = 1
+
+    def __init__(self) -> None:
+        self.pushed = 0
+
+    def encoder(self):
+        from cnnslam.lidar.encoding import Encoder
+
+        return Encoder(n_rings=4)
+
+    def push(self, image):
+        self.pushed += 1
+        return np.zeros(3), np.eye(3) * 0.02**2
+
+
+def test_a_blinded_scan_keeps_constant_velocity_and_the_cnn_is_not_read(street):
+    from cnnslam.odometry import Odometry, RotationSource
+    from cnnslam.types import Scan
+
+    near = street[np.linalg.norm(street[:, :2] - [8.4, 3.4], axis=1) < 4.0]
+    truths = [make_pose(t=[0.5 * k, 0.0, 0.0]) for k in range(7)]
+    warnings: list = []
+    cnn = ZeroCnn()
+    odo = Odometry(
+        PoseGraph(),
+        cnn,
+        RotationSource(warn=warnings.append),
+        registration=Registration(),
+        warn=warnings.append,
+    )
+    for k, T in enumerate(truths):
+        xyz = _seen_from(near if k == 4 else street, T).astype(np.float32)
+        ring = np.zeros(len(xyz), np.int64)
+        step = odo.step(Scan(k * 100_000_000, xyz, np.zeros(len(xyz), np.float32), ring=ring))
+        assert _errors(step.pose, T)[0] < 0.02, (k, step.pose[:3, 3])
+    assert cnn.pushed == 0 and odo.cnn_steps == 0
+    assert odo.registered == 5  # all but the first and the blinded one
+    assert any("few points in the scan" in w for w in warnings)
