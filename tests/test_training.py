@@ -555,6 +555,49 @@ def test_moving_average_of_the_weights_is_written_validated_and_resumed(tmp_path
         load_train_config({"optim": {"ema_decay": 1.0}})
 
 
+def test_best_and_ema_best_are_the_epochs_of_lowest_validation_error(tmp_path):
+    from cnnslam.nn.checkpoint import load_checkpoint
+
+    def weights(path):
+        return {k: v.clone() for k, v in load_checkpoint(path).state_dict.items()}
+
+    run = tmp_path / "run"
+    seen = {}  # epoch -> (raw weights, moving average) as written after it
+    optim = {"epochs": 5, "max_steps_per_epoch": 3, "loss": "mse", "lr": 5e-3,
+             "ema_decay": 0.5, "select": "val_t_err_m"}  # fmt: skip
+
+    def keep(epoch, row):
+        seen[epoch + 1] = (weights(run / "last.pt"), weights(run / "ema.pt"))
+
+    s = train(_cfg(tmp_path, optim=optim), callback=keep)
+    h = s["history"]
+    assert [r["score"] for r in h] == [r["val_t_err_m"] for r in h]
+    assert [r["ema_score"] for r in h] == [r["ema_val_t_err_m"] for r in h]
+    raw = min(h, key=lambda r: r["val_t_err_m"])["epoch"]
+    ema = min(h, key=lambda r: r["ema_val_t_err_m"])["epoch"]
+    for name, epoch, k in (("best.pt", raw, 0), ("ema_best.pt", ema, 1)):
+        assert load_checkpoint(run / name).meta["epoch"] == epoch
+        for key, v in weights(run / name).items():
+            torch.testing.assert_close(v, seen[epoch][k][key], atol=0, rtol=0)
+
+
+def test_strided_sequences_pair_frames_k_apart_with_the_motion_composed():
+    from cnnslam.training.trainer import strided
+
+    enc = Encoder(16, 1.0, 3.0, 1.0)
+    q = datasets.synthetic_sequence(7, enc, seed=3, name="q")
+    one, even, odd = strided([q], [1, 2])
+    assert (one.name, even.name, odd.name) == ("q", "q:2+0", "q:2+1")
+    np.testing.assert_allclose(one.motion, q.motion, atol=1e-12)
+    assert len(even) == 4 and len(odd) == 3
+    np.testing.assert_array_equal(odd.images, q.images[[1, 3, 5]])
+    np.testing.assert_allclose(even.motion[0], np.eye(4))
+    np.testing.assert_allclose(even.motion[2], q.motion[3] @ q.motion[4], atol=1e-12)
+    np.testing.assert_allclose(odd.motion[1], q.motion[2] @ q.motion[3], atol=1e-12)
+    with pytest.raises(ConfigError, match="strides"):
+        strided([q], [0])
+
+
 def test_distance_weight_counts_a_slow_steps_error_per_metre(tmp_path):
     from cnnslam.training.trainer import _loss, distance_weights
 

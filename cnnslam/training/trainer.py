@@ -2,8 +2,9 @@
 """train(config) -> summary: the paper's networks on cached encodings, also under torchrun.
 
 Per epoch: a CSV row of losses and validation errors, checkpoints last.pt and best.pt (weights,
-network config, encoder settings, metadata), with optim.ema_decay also ema.pt (the moving average
-of the weights); `resume: true` continues from last.pt (and ema.pt). Only rank 0 writes files.
+network config, encoder settings, metadata), with optim.ema_decay also ema.pt and ema_best.pt (the
+moving average of the weights, now and at its best epoch); `resume: true` continues from last.pt
+(and ema.pt). Only rank 0 writes files.
 The split is by sequence, as in the paper (KITTI 00-07 train, 08-10 validation).
 """
 
@@ -30,6 +31,7 @@ from torch.utils.data import DataLoader, DistributedSampler, Subset
 
 from cnnslam.config import read_yaml_mapping, validate
 from cnnslam.errors import ConfigError
+from cnnslam.geometry import step_motions
 from cnnslam.io.atomic import atomic_write
 from cnnslam.lidar.encoded_set import ENCODED_SUFFIX, encoded_settings
 from cnnslam.lidar.encoding import Encoder
@@ -118,6 +120,9 @@ class DataSection(_Section):
     # classes by turning the scans, and the candidates scored per sample (None: all classes).
     classifier_uniform_classes: bool = False
     classifier_candidates: int | None = None
+    # Regression: each training sequence also read every k-th frame for each k here (its k
+    # offsets, the motions composed), so the steps between the frames paired are k times longer.
+    strides: list[int] = Field([1], min_length=1)
 
 
 class OptimSection(_Section):
@@ -137,6 +142,9 @@ class OptimSection(_Section):
     # > 0: an exponential moving average of the weights, updated every step with this decay,
     # BatchNorm re-estimated under it, validated (CSV columns ema_*) and written as ema.pt.
     ema_decay: float = Field(0.0, ge=0.0, lt=1.0)
+    # What best.pt (and ema_best.pt) is chosen on: the validation loss (the NLL), or the mean
+    # translation error in metres (a network trained on MSE has no calibrated variance).
+    select: Literal["val_loss", "val_t_err_m"] = "val_loss"
     # > 0 (translation): each sample's loss weighted by (1 + c) / (|t| + c), |t| its true step
     # in metres and c this value. The KITTI metric counts the error per metre driven, so a slow
     # step's error weighs more there than under a plain mean over the frames; a 1 m step keeps
@@ -226,6 +234,31 @@ def _sequences(
         return encode_log(p, enc, d.cache_dir)
 
     return [load(p) for p in paths[0]], [load(p) for p in paths[1]]
+
+
+def strided(seqs: list[Sequence], strides: list[int]) -> list[Sequence]:
+    """The sequences read every k-th frame, from each of the k offsets, for each stride k
+    (data.strides): views of the same frames, the motion between them composed."""
+    if any(k < 1 for k in strides):
+        raise ConfigError(f"data.strides must be >= 1, got {strides}")
+    out = []
+    for q in seqs:
+        poses = _poses(q.motion)
+        for k in strides:
+            for o in range(k):
+                if len(range(o, len(q), k)) >= 2:
+                    name = q.name if k == 1 else f"{q.name}:{k}+{o}"
+                    out.append(Sequence(name, q.images[o::k], step_motions(poses[o::k])))
+    return out
+
+
+def _poses(motion: np.ndarray) -> np.ndarray:
+    """The poses of a sequence in its first frame, from the motion of each in the one before."""
+    poses = np.empty_like(motion)
+    poses[0] = np.eye(4)
+    for f in range(1, len(motion)):
+        poses[f] = poses[f - 1] @ motion[f]
+    return poses
 
 
 def _tilt(cfg: TrainConfig) -> bool:
@@ -329,6 +362,8 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
     _seed(cfg.seed)
     enc = _encoder(cfg)
     train_seqs, val_seqs = (_clouds if _tilt(cfg) else _sequences)(cfg, enc, info)
+    if cfg.data.strides != [1]:
+        train_seqs = strided(train_seqs, cfg.data.strides)
     _seed(cfg.seed)  # the same initial weights on every rank and every run
     net = build_network(_net_config(cfg, enc)).to(info.device)
     classifier = isinstance(net, Comparator)
@@ -346,6 +381,7 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         _init_all(net, cfg.init_from)
     start, best, history = _resume(cfg, net, opt, out)
     ema = _ema(cfg, net, out, resumed=start > 0)
+    ema_best = min((h.get("ema_score", math.inf) for h in history), default=math.inf)
     t_begin = time.perf_counter()
     model = net
     if info.enabled:
@@ -383,13 +419,19 @@ def _train(cfg: TrainConfig, info: distributed.DistInfo, callback) -> dict:
         history.append(row)
         spent = (time.perf_counter() - t_begin) / 60.0
         last_epoch = cfg.optim.max_minutes is not None and spent >= cfg.optim.max_minutes
-        # Select on validation loss; without validation logs, on training loss.
-        score = va["val_loss"] if math.isfinite(va["val_loss"]) else tr["train_loss"]
+        # Select on validation; without validation logs, on training loss.
+        score = va.get(cfg.optim.select, math.inf)
+        score = score if math.isfinite(score) else tr["train_loss"]
         row["score"] = score
         improved = score < best
         best = min(best, score)
+        ema_improved = False
+        if ema is not None:
+            row["ema_score"] = va.get(f"ema_{cfg.optim.select}", math.inf)
+            ema_improved = row["ema_score"] < ema_best
+            ema_best = min(ema_best, row["ema_score"])
         if info.is_main:
-            _write_epoch(cfg, net, ema, enc, opt, out, row, history, improved)
+            _write_epoch(cfg, net, ema, enc, opt, out, row, history, (improved, ema_improved))
             if callback is not None:
                 callback(epoch, row)
         log.info("epoch %d: %s", epoch + 1, row)
@@ -698,7 +740,8 @@ def _resume(cfg: TrainConfig, net, opt, out: Path) -> tuple[int, float, list]:
     )
 
 
-def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: bool) -> None:
+def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved) -> None:
+    """The epoch's checkpoints; improved: (the network, its moving average) beat their best."""
     out.mkdir(parents=True, exist_ok=True)
     best = min(h["score"] for h in history)
     meta = {
@@ -709,11 +752,13 @@ def _write_epoch(cfg, net, ema, enc, opt, out: Path, row, history, improved: boo
         "seed": cfg.seed,
     }
     save_checkpoint(out / "last.pt", net, enc.settings.to_dict(), meta, opt.state_dict())
-    if improved:
+    if improved[0]:
         save_checkpoint(out / "best.pt", net, enc.settings.to_dict(), meta)
     if ema is not None:
         meta = {**meta, "ema_decay": cfg.optim.ema_decay}
         save_checkpoint(out / "ema.pt", ema.module, enc.settings.to_dict(), meta)
+        if improved[1]:
+            save_checkpoint(out / "ema_best.pt", ema.module, enc.settings.to_dict(), meta)
     keys = list(dict.fromkeys(k for h in history for k in h))
     with atomic_write(out / "losses.csv") as f:
         w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
