@@ -151,6 +151,11 @@ class GraphConfig(_Section):
     robust_threshold: float = _opt(1.345, "sigmas, where the robust kernel starts")
     prior_sigma_rad: float = _opt(1e-4, "rad, prior on the first pose's rotation")
     prior_sigma_m: float = _opt(1e-4, "m, prior on the first pose's position")
+    tilt_prior_sigma_rad: float | None = _opt(
+        0.1,
+        "rad, prior on the first pose's roll and pitch in preintegration mode, where the IMU "
+        "finds the direction of gravity; null: held as tightly as its yaw",
+    )
     free_rotation_sigma_rad: float = _opt(
         10.0, "rad, rotation block of the CNN-t factors: uninformative"
     )

@@ -63,6 +63,7 @@ class PoseGraph:
         factorization: str = "QR",
         accel_bias_rw_m_s3_sqrt_hz: float = 3.0e-4,
         gyro_bias_rw_rad_s2_sqrt_hz: float = 2.0e-5,
+        tilt_prior_sigma_rad: float | None = None,
     ) -> None:
         if robust_kernel not in ("huber", "cauchy", "none"):
             raise ValueError(f"robust_kernel must be huber, cauchy or none, got {robust_kernel!r}")
@@ -71,6 +72,15 @@ class PoseGraph:
         self.robust_kernel = robust_kernel
         self.robust_threshold = robust_threshold
         self.prior_sigmas = np.array([prior_sigma_rad] * 3 + [prior_sigma_m] * 3)
+        # tilt_prior_sigma_rad: the first pose's roll and pitch (about its x and y axes) are
+        # left to the ImuFactors, whose accelerometer against the registered positions finds
+        # the direction of gravity; the first sweep's specific force misreads it by the start's
+        # acceleration (1.05 deg on the simulated KITTI 09: 0.18 m/s^2 that the velocities
+        # cannot absorb once the car turns, 0.45 % t_err against 0.05 % with the true gravity).
+        # poses() stay in the frame of the first pose.
+        self.free_tilt = tilt_prior_sigma_rad is not None
+        if self.free_tilt:
+            self.prior_sigmas[:2] = tilt_prior_sigma_rad
         self.free_rotation_sigma_rad = free_rotation_sigma_rad
         self.free_translation_sigma_m = free_translation_sigma_m
         self.mode = mode
@@ -96,9 +106,12 @@ class PoseGraph:
     # -- variables and factors -------------------------------------------------------------
 
     def add_pose(self, i: int, initial_T: np.ndarray) -> None:
-        """A new scan pose with its initial guess; the first pose gets the anchoring prior."""
+        """A new scan pose with its initial guess (in the first pose's frame); the first pose
+        gets the anchoring prior."""
         if self._values.exists(X(i)):
             raise ValueError(f"pose {i} was already added")
+        if self.free_tilt and self._indices:
+            initial_T = self._first_pose() @ initial_T  # the graph's frame is gravity's
         self._insert(X(i), _pose(initial_T))
         self._indices.append(i)
         if len(self._indices) == 1:
@@ -172,11 +185,14 @@ class PoseGraph:
             if still:
                 v0, sigma = np.zeros(3), STILL_VELOCITY_SIGMA_M_S
             self._insert(V(i), v0)
-            self._insert(B(i), gtsam.imuBias.ConstantBias())
+            # The bias the measurement was integrated with (the gyro bias of a still start) is
+            # the prior's mean: a zero mean would pull the graph to undo it.
+            bias = pim.biasHat()
+            self._insert(B(i), bias)
             vel_noise = gtsam.noiseModel.Isotropic.Sigma(3, sigma)
             self._add(gtsam.PriorFactorVector(V(i), v0, vel_noise))
             bias_noise = gtsam.noiseModel.Diagonal.Sigmas(np.array(BIAS_PRIOR_SIGMAS))
-            self._add(gtsam.PriorFactorConstantBias(B(i), gtsam.imuBias.ConstantBias(), bias_noise))
+            self._add(gtsam.PriorFactorConstantBias(B(i), bias, bias_noise))
         if not self._values.exists(V(j)):
             Ti, Tj = self._guess(i), self._guess(j)
             dt = max(pim.deltaTij(), 1e-6)
@@ -246,7 +262,10 @@ class PoseGraph:
     def poses(self) -> np.ndarray:
         """Current estimate of every pose, (K, 4, 4) float64 in index order."""
         values = self._current()
-        return np.stack([values.atPose3(X(i)).matrix() for i in self.indices()])
+        P = np.stack([values.atPose3(X(i)).matrix() for i in self.indices()])
+        if self.free_tilt and len(P):
+            P = np.linalg.inv(values.atPose3(X(self._indices[0])).matrix()) @ P
+        return P
 
     def marginal_covariances(self) -> np.ndarray:
         """Marginal covariances (K, 6, 6): rotation rad then translation m, body frame."""
@@ -289,6 +308,13 @@ class PoseGraph:
             self._stale = False
         return self._values
 
+    def _first_pose(self) -> np.ndarray:
+        """The first pose's latest estimate (one key of iSAM2's, not all of them)."""
+        k = X(self._indices[0])
+        if self._isam is not None and self._stale and self._isam.valueExists(k):
+            return self._isam.calculateEstimatePose3(k).matrix()
+        return self._values.atPose3(k).matrix()
+
     def _guess(self, i: int) -> np.ndarray:
         if not self._values.exists(X(i)):
             raise ValueError(f"pose {i} must be added (add_pose) before its factors")
@@ -312,4 +338,5 @@ def pose_graph(cfg, imu_cfg) -> PoseGraph:
         max_iterations=cfg.max_iterations,
         accel_bias_rw_m_s3_sqrt_hz=imu_cfg.accel_bias_rw_m_s3_sqrt_hz,
         gyro_bias_rw_rad_s2_sqrt_hz=imu_cfg.gyro_bias_rw_rad_s2_sqrt_hz,
+        tilt_prior_sigma_rad=cfg.tilt_prior_sigma_rad if cfg.imu_mode == "preintegration" else None,
     )

@@ -212,7 +212,7 @@ class Odometry:
                 gaussian = source == "imu" and self.imu_preintegration
                 self.graph.add_rotation(i - 1, i, pred.R, pred.R_cov, robust=not gaussian)
             # Along the geometry's blind directions the preintegrated IMU, whose velocity
-            # carries through, replaces the CNN-t (it holds a tunnel to 0.4 %, the CNN-t 3 %).
+            # carries through, replaces the CNN-t (a tunnel to 0.30 %, the CNN-t 2.99 %).
             imu_holds = self.imu_preintegration and registered is not None and registered.degenerate
             if (pred.cnn or (registered is None and not still)) and not imu_holds:
                 self.graph.add_translation(i - 1, i, pred.t, pred.t_cov)
@@ -344,7 +344,8 @@ class Odometry:
     def _add_imu_factors(self, i: int, stamp_ns: int, velocity_m_s: np.ndarray) -> None:
         """Roll/pitch from the accelerometer (the world is the first scan's frame, whose measured
         gravity is the reference; the step's velocity removes the centripetal term of turns),
-        and in full-IMU mode a preintegrated ImuFactor."""
+        and in full-IMU mode a preintegrated ImuFactor (there the graph's first pose may tilt:
+        the first sweep misreads gravity by the start's acceleration)."""
         imu = self.rotations.imu
         if imu is None:
             return

@@ -135,3 +135,39 @@ def test_full_imu_factor_with_translations():
         g.add_translation(i, i + 1, np.array([0.2, 0.0, 0.0]), np.eye(3) * SIGMA_T_M**2)
     g.optimize()
     np.testing.assert_allclose(g.poses()[:, :3, 3], [[0.2 * i, 0, 0] for i in range(4)], atol=1e-4)
+
+
+def _turn_on_a_slope(slope_rad: float, tilt_prior_sigma_rad: float | None) -> float:
+    """Largest position error of a graph of exact registrations and ImuFactors along a 10 s,
+    10 m/s turn on a road pitched slope_rad against gravity, when the graph is handed the level
+    gravity (0, 0, -1), as the first sweep of an accelerating start reads it."""
+    from cnnslam.geometry import rot_y, rot_z
+    from cnnslam.imu import GRAVITY_M_S2, preintegrate, preintegration_params
+    from cnnslam.types import ImuSamples
+
+    w, v, n = 0.3, 10.0, 100  # rad/s, m/s, 0.1 s steps
+    t = np.arange(0, 10 * n + 1) * 0.01  # 100 Hz
+    g_true = rot_y(slope_rad).T @ np.array([0.0, 0.0, -1.0])
+    f = [np.array([0.0, w * v, 0.0]) - rot_z(w * s).T @ (GRAVITY_M_S2 * g_true) for s in t]
+    imu = ImuSamples((t * 1e9).round().astype(np.int64), np.tile([0, 0, w], (len(t), 1)), f)
+    Ts = [
+        make_pose(rot_z(w * s), v / w * np.array([np.sin(w * s), 1 - np.cos(w * s), 0.0]))
+        for s in 0.1 * np.arange(n + 1)
+    ]
+    g = PoseGraph(tilt_prior_sigma_rad=tilt_prior_sigma_rad)
+    params = preintegration_params()
+    info = np.diag([1e-3**-2] * 3 + [1e-2**-2] * 3)
+    for k, T in enumerate(Ts):
+        g.add_pose(k, T)
+        if k:
+            g.add_relative(k - 1, k, relative(Ts[k - 1], T), info)
+            g.add_imu_preintegrated(k - 1, k, preintegrate(imu, (k - 1) * 10**8, k * 10**8, params))
+    g.optimize()
+    return max(np.linalg.norm(P[:3, 3] - T[:3, 3]) for P, T in zip(g.poses(), Ts, strict=True))
+
+
+def test_the_imu_finds_gravity_the_first_sweep_misread():
+    slope = np.radians(0.5)  # an accelerating start at 0.09 m/s^2 tilts the first reading so
+    assert _turn_on_a_slope(slope, None) > 0.3  # held: the velocities bend the path, m
+    assert _turn_on_a_slope(slope, 0.1) < 0.02  # left to the IMU: found
+    assert _turn_on_a_slope(0.0, 0.1) < 0.02

@@ -65,12 +65,13 @@ def test_a_gap_of_missing_sweeps_takes_constant_velocity():
 
 
 class FakeRegistration:
-    """A stand-in registration that measures every step as 0.9 m forward, blind along x
-    (degenerate) on the steps in `blind`, rejected on those in `rejected`."""
+    """A stand-in registration that measures every step as step_m (0.9 m) forward, blind along
+    x (degenerate) on the steps in `blind`, rejected on those in `rejected`."""
 
-    def __init__(self, blind=(), rejected=()) -> None:
-        self.blind, self.rejected = set(blind), set(rejected)
+    def __init__(self, blind=(), rejected=(), step_m: float = 0.9) -> None:
+        self.blind, self.rejected, self.step_m = set(blind), set(rejected), step_m
         self.k, self.pose, self.last_rejection = 0, np.eye(4), None
+        self.sparse = ""  # every scan holds enough points
 
     def register(self, xyz, guess):
         self.prepare(xyz)
@@ -89,7 +90,7 @@ class FakeRegistration:
             return None
         self.last_rejection = None
         T = self.pose.copy()
-        T[0, 3] += 0.9
+        T[0, 3] += self.step_m
         weak = np.eye(3)[:, :1] if step in self.blind else np.zeros((3, 0))
         info = without_directions(np.eye(6) * 1e8, weak)
         return Registered(T, info, 1.0, weak.shape[1], weak)
@@ -136,3 +137,38 @@ def test_a_start_at_rest_holds_the_pose_until_the_imu_feels_the_push():
     steps = [odo.step(_scan(0.1 * k)) for k in range(25)]
     assert all(np.allclose(s.motion, np.eye(4)) for s in steps[1:20])
     assert all(s.motion[0, 3] > 0.09 for s in steps[21:])
+
+
+def test_in_a_corridor_the_imu_velocity_holds_the_blind_axis():
+    """10 m/s down a corridor whose walls leave x blind from step 4 on; the CNN-t reads 0.8 m a
+    step there. With velocity states the IMU keeps the 1 m steps the registration saw first;
+    with rotations alone the CNN-t's 0.8 m hold."""
+    from cnnslam.config import ImuConfig
+    from cnnslam.imu import imu_rotations
+    from cnnslam.types import ImuSamples
+
+    t = np.arange(0.0, 2.0, 0.01)
+    imu = ImuSamples(
+        (t * NS).astype(np.int64), np.zeros((len(t), 3)), np.tile([0.0, 0.0, 9.80665], (len(t), 1))
+    )
+
+    class SlowCnn(StepCnn):
+        def push(self, image):
+            out = super().push(image)
+            return None if out is None else (out[0] * 0.8, out[1])
+
+    steps = {}
+    for preintegration in (True, False):
+        rotations = RotationSource(imu=imu_rotations(ImuConfig(), imu))
+        graph = PoseGraph(tilt_prior_sigma_rad=0.1 if preintegration else None)
+        reg = FakeRegistration(blind=range(4, 15), step_m=1.0)
+        odo = Odometry(
+            graph, SlowCnn(), rotations, registration=reg, imu_preintegration=preintegration
+        )
+        for k in range(15):
+            odo.step(_scan(0.1 * k))
+        graph.optimize()
+        steps[preintegration] = np.diff(graph.poses()[:, 0, 3])
+    np.testing.assert_allclose(steps[True], 1.0, atol=0.01)
+    np.testing.assert_allclose(steps[False][:3], 1.0, atol=0.01)
+    np.testing.assert_allclose(steps[False][4:], 0.8, atol=0.01)
