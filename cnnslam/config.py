@@ -143,9 +143,10 @@ class GraphConfig(_Section):
         "batch", "batch: Levenberg-Marquardt over all scans; incremental: iSAM2 as scans arrive"
     )
     imu_mode: Literal["rotation", "preintegration"] = _opt(
-        "rotation",
-        "rotation: the paper's IMU rotation factors; preintegration: full IMU factors with "
-        "velocity and bias states, which hold the directions the registration cannot see",
+        "preintegration",
+        "preintegration: full IMU factors with velocity and bias states, which hold the "
+        "directions the registration cannot see (a tunnel's axis); rotation: the paper's IMU "
+        "rotation factors, the CNN-t holding those directions",
     )
     robust_kernel: Literal["none", "huber", "cauchy"] = _opt("huber", "kernel of every factor")
     robust_threshold: float = _opt(1.345, "sigmas, where the robust kernel starts")

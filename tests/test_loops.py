@@ -96,7 +96,10 @@ def _map(monkeypatch, log, gt, out, loops=None, graph=None, yaw_drift_deg=YAW_DR
     monkeypatch.setattr(ImuRotations, "between", drifting)
     monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
-    overrides = {"odometry": {"registration": False}, "loops": loops or {}, "graph": graph or {}}
+    # Rotation factors: the drift added to them is what the loop bends back (ImuFactors would
+    # read the undrifted gyro).
+    graph = {"imu_mode": "rotation", **(graph or {})}
+    overrides = {"odometry": {"registration": False}, "loops": loops or {}, "graph": graph}
     summary = Mapper(load_config(None, overrides), log, out).run()
     return summary, read_kitti_poses(out / "poses_kitti.txt")
 

@@ -139,7 +139,9 @@ def test_the_refiner_adds_the_motion_it_reads_from_the_third_scan_on(drive, tmp_
     log, gt = drive
     u = np.array([0.05, -0.02, 0.0])
     refiner = ConstantRefiner(u)
-    _run(monkeypatch, log, gt, tmp_path, {"imu": {"use_gravity": False}}, refiner=refiner)
+    # Rotation mode: the IMU's velocities would pull the steps back from the refiner's offset.
+    overrides = {"imu": {"use_gravity": False}, "graph": {"imu_mode": "rotation"}}
+    _run(monkeypatch, log, gt, tmp_path, overrides, refiner=refiner)
     est = read_kitti_poses(tmp_path / "poses_kitti.txt")
     assert refiner.shapes == [(3, 3, 16, 360)] * (N_SCANS - 2)
     steps = np.stack([inv_pose(a) @ b for a, b in zip(est[:-1], est[1:], strict=True)])
