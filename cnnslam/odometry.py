@@ -147,6 +147,7 @@ class Odometry:
         self._pushed: int | None = None  # the last scan the CNN-t's stream was given
         self._g_world = np.array([0.0, 0.0, -1.0])
         self._rest = False  # at rest since the start of the log
+        self._first_points: Scan | None = None  # scan 0, until the first step can de-skew it
         if self.translation is not None:
             self._recent.encoder = self.translation.encoder()
 
@@ -223,7 +224,16 @@ class Odometry:
             self._add_imu_factors(i, scan.stamp_ns, motion[:3, 3] / dt_s)
         if self.registration is not None:
             with self.timer("register"):
+                if i == 1 and self._first_points is not None:
+                    # Scans 0 and 1 were de-skewed by no motion (none was known yet): a car
+                    # already moving at 9 m/s left them up to a metre out, and step 2 0.2 m
+                    # wrong. Now that the step is known, both go into the map straight.
+                    self.registration.restart(
+                        self._deskewed(self._first_points, motion, dt_s),
+                        self._deskewed(points, motion, dt_s),
+                    )
                 self.registration.update(T)
+        self._first_points = None
         self.rotations.count(source, motion[:3, :3])
         self.cnn_steps += pred.cnn
         self._motions.append(motion)
@@ -238,6 +248,7 @@ class Odometry:
         if self.registration is not None:
             self.registration.register(points.xyz, np.eye(4))
             self.registration.update(np.eye(4))
+            self._first_points = points
         self.stamps_ns.append(points.stamp_ns)
         return Step(0, np.eye(4), None, None, False)
 

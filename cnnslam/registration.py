@@ -70,14 +70,30 @@ class Registration:
         self.degeneracy_ratio = degeneracy_ratio
         self.min_point_share = min_point_share
         self.num_threads = num_threads
-        self._map = small_gicp.GaussianVoxelMap(map_voxel_m)
-        self._map.set_lru(horizon=map_horizon_scans, clear_cycle=10)
+        self.map_voxel_m = map_voxel_m
+        self.map_horizon_scans = map_horizon_scans
+        self._map = self._new_map()
         self._empty = True
         self._cloud = None  # the last preprocessed scan, inserted by update()
         self._weak = np.zeros((3, 0))  # its open translation directions
         self.last_rejection: str | None = None
         self._sizes: list[int] = []  # the points of the last scans prepared, this one last
         self.sparse = ""  # why the prepared scan holds too few points to register, if it does
+
+    def _new_map(self):
+        m = self._sg.GaussianVoxelMap(self.map_voxel_m)
+        m.set_lru(horizon=self.map_horizon_scans, clear_cycle=10)
+        return m
+
+    def restart(self, first: np.ndarray, xyz: np.ndarray) -> None:
+        """The map made again of the first scan at the origin, and xyz prepared for update()
+        instead of the scan prepared last (both de-skewed). Scans 0 and 1 go into the map before
+        any motion is known to de-skew them: once the first step is, they are put back
+        straight."""
+        self._map = self._new_map()
+        self._map.insert(self._preprocess(first), np.eye(4))
+        self._empty = False
+        self._cloud = self._preprocess(xyz)
 
     def _preprocess(self, xyz: np.ndarray):
         """The scan downsampled, with each point's covariance (GICP) and normal (degeneracy)."""

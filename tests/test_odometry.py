@@ -98,6 +98,9 @@ class FakeRegistration:
     def update(self, T) -> None:
         self.pose = T
 
+    def restart(self, first, xyz) -> None:
+        pass
+
 
 def test_the_cnn_is_asked_only_where_the_registration_cannot_fix_the_step():
     warnings: list = []

@@ -156,7 +156,6 @@ def test_scan_that_does_not_overlap_the_map_is_rejected(street):
     assert reg.last_rejection == "few points matched the local map"
 
 
-
 def test_a_blinded_scan_is_rejected_but_a_lasting_sparse_scene_is_not(street):
     scan = _seen_from(street, TRUTH)
     reg = _mapped(street)
@@ -175,6 +174,7 @@ def test_a_blinded_scan_is_rejected_but_a_lasting_sparse_scene_is_not(street):
     reg = _mapped(street, min_point_share=0.0)
     reg.register(scan, GUESS)
     assert reg.register(blinded, TRUTH) is not None
+
 
 # -- a corridor: registration is blind along its axis ----------------------------------------
 
@@ -353,3 +353,38 @@ def test_a_blinded_scan_keeps_constant_velocity_and_the_cnn_is_not_read(street):
     assert cnn.pushed == 0 and odo.cnn_steps == 0
     assert odo.registered == 5  # all but the first and the blinded one
     assert any("few points in the scan" in w for w in warnings)
+
+
+def _swept(street: np.ndarray, x0: float, v_m_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The street as a sensor moving along x at v_m_s sees it during the 0.1 s sweep that ends
+    at x0: each point measured at its azimuth's time (seconds before the stamp, <= 0)."""
+    xyz = _place(street, inv_pose(PLACEMENT))  # the street around the sensor's start
+    t = -0.1 + 0.1 * (np.arctan2(xyz[:, 1], xyz[:, 0]) + np.pi) / (2 * np.pi)
+    xyz[:, 0] -= x0 + v_m_s * t
+    return xyz, t
+
+
+def test_a_log_that_starts_moving_has_its_first_scans_put_back_straight(street):
+    from cnnslam.odometry import Odometry, RotationSource
+    from cnnslam.types import Scan
+
+    def run(straighten: bool) -> list[float]:
+        """The error of each step's length (the truth: 0.6 m a sweep from the start)."""
+        odo = Odometry(PoseGraph(), None, RotationSource(), registration=Registration())
+        errors = []
+        for k in range(5):
+            xyz, t = _swept(street, 0.6 * k, 6.0)
+            n = len(xyz)
+            scan = Scan(k * 100_000_000, xyz.astype(np.float32), np.zeros(n, np.float32),
+                        ring=np.zeros(n, np.int64), point_time=t.astype(np.float32))  # fmt: skip
+            step = odo.step(scan)
+            if k == 0 and not straighten:
+                odo._first_points = None  # the first two scans stay in the map as measured
+            if k:
+                errors.append(abs(np.linalg.norm(step.motion[:3, 3]) - 0.6))
+        return errors
+
+    straight, skewed = run(True), run(False)
+    assert max(straight) < 0.01, straight
+    # Step 2, the first against the map of scans 0 and 1: 2.7 cm off with them skewed
+    assert skewed[1] > 0.02 and skewed[1] > 5 * straight[1], (straight, skewed)
