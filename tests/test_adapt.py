@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-"""`cnnslam adapt`: fine-tuning on a log's own poses lowers the held-out error; the checkpoint
-records what it was adapted on; bad logs and another sensor's logs are refused by name."""
+"""`cnnslam adapt`: fine-tuning on a log's own poses lowers the held-out error; the network written
+is chosen on the validation frames, never on the held-out ones; the checkpoint records what it was
+adapted on; bad logs and another sensor's logs are refused by name."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import torch
 
 from cnnslam.errors import InputError
 from cnnslam.io.registry import open_log
-from cnnslam.io.trajectory import read_kitti_poses, write_tum
+from cnnslam.io.trajectory import read_kitti_poses, read_tum, write_tum
 from cnnslam.nn.checkpoint import describe, load_checkpoint, save_checkpoint
 from cnnslam.nn.parts import NetConfig
 from cnnslam.nn.regression import OdometryNet
@@ -62,13 +63,52 @@ def test_adapting_on_known_labels_lowers_the_held_out_error(vlp16_log, tmp_path)
     assert after["mean_m"] < 0.75 * before["mean_m"]  # 1.23 -> 0.81 m when written
     rec = load_checkpoint(out).meta["adapted"]
     assert rec["n_rings"] == 16 and rec["logs"][0]["name"] == "drive.mcap"
-    assert rec["logs"][0]["trained"] == 56 and rec["refiner"] is None
+    assert rec["logs"][0]["trained"] == 50 and rec["logs"][0]["validation"] == 6
+    assert rec["refiner"] is None and rec["chosen"] == result.chosen
     assert rec["held_out"]["after"]["mean_m"] == pytest.approx(after["mean_m"])
     text = describe(out)
-    assert "Adapted:" in text and "drive.mcap: 70 frames, 56 trained on, 14 held out" in text
+    assert "Adapted:" in text and "drive.mcap: 70 frames, 50 trained on, 14 held out" in text
     # Run again: labels, encodings and the spent budget are reused, the same network comes out.
     again = adapt([vlp16_log], out, minutes=5.0, **kw)
     assert again.held_out["after"] == result.held_out["after"]
+
+
+def test_the_network_is_chosen_on_validation_never_on_the_held_out_frames(vlp16_log, tmp_path):
+    from cnnslam.training.adapt import _chosen
+
+    base = _tiny_base(tmp_path / "base.pt")
+    labels = _ground_truth_results(vlp16_log, tmp_path / "labels")
+    # The same labels but the held-out end's steps twice as long: nothing trained or chosen on
+    # may change, only the held-out figures.
+    stamps_s, poses = read_tum(labels / "poses_tum.txt")
+    wrong = poses.copy()
+    p0 = poses[-14, :3, 3]
+    wrong[-14:, :3, 3] = p0 + 2.0 * (poses[-14:, :3, 3] - p0)
+    (tmp_path / "wrong").mkdir()
+    write_tum(
+        tmp_path / "wrong" / "poses_tum.txt", np.round(stamps_s * 1e9).astype(np.int64), wrong
+    )
+    kw = {"base": base, "refiner": False, "lr": 1e-2, "max_epochs": 6}
+    runs = {}
+    for name in ("labels", "wrong"):
+        out = tmp_path / name / "m.pt"
+        runs[name] = adapt([vlp16_log], out, minutes=5.0, from_dirs=[tmp_path / name], **kw)
+    a, b = runs["labels"], runs["wrong"]
+    assert a.chosen == b.chosen and a.chosen["frames"] == 6 and a.chosen["epochs"] == 6
+    assert b.held_out["after"]["mean_m"] > a.held_out["after"]["mean_m"] + 0.3
+    wa, wb = (load_checkpoint(tmp_path / n / "m.pt").state_dict for n in ("labels", "wrong"))
+    for k, v in wa.items():
+        torch.testing.assert_close(v, wb[k], atol=0, rtol=0)
+    # The choice: the lowest validation error over the epochs, raw or averaged weights.
+    (run,) = (tmp_path / "labels" / "m.pt.work").glob("cnn_t-*")
+    h = load_checkpoint(run / "last.pt").meta["history"]
+    low = min(min(r["val_t_err_m"], r["ema_val_t_err_m"]) for r in h)
+    assert a.chosen["val_t_err_m"] == pytest.approx(low, abs=1e-5)
+    _, rec = _chosen(run, [])
+    assert rec["epoch"] == a.chosen["epoch"]
+    trained_on = load_checkpoint(tmp_path / "labels" / "m.pt").meta["train_config"]["data"]
+    assert all(v.endswith("-val.images.npy") for v in trained_on["val"])
+    assert trained_on["strides"] == [1, 2]  # also pairs two frames apart
 
 
 def test_a_model_adapted_for_another_beam_count_is_refused_by_name(vlp16_log, tmp_path):

@@ -67,6 +67,10 @@ def main() -> None:
     ap.add_argument("--train", type=Path, nargs="*", default=[], help="logs to adapt on")
     ap.add_argument("--test", type=Path, nargs="*", default=[], help="logs to test CNN-only on")
     ap.add_argument("--minutes", type=float, default=10.0, help="adapt's training budget")
+    ap.add_argument(
+        "--refiner", action=argparse.BooleanOptionalAction, default=None,
+        help="also adapt the refining CNN-t (default: as adapt does)",
+    )  # fmt: skip
     ap.add_argument("--work", type=Path, help="folder for the model and its work files")
     ap.add_argument("--json", type=Path, help="write the figures here")
     args = ap.parse_args()
@@ -77,7 +81,8 @@ def main() -> None:
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_adapt_"))
     model = work / "adapted.pt"
     t0 = time.perf_counter()
-    result = adapt(train, model, minutes=args.minutes)
+    kw = {} if args.refiner is None else {"refiner": args.refiner}
+    result = adapt(train, model, minutes=args.minutes, **kw)
     wall = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     frames = sum(x["frames"] for x in result.logs)

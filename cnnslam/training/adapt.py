@@ -3,10 +3,11 @@
 
 Each log is mapped with the registration-refined odometry (or its results folder is reused); its
 optimised poses are the labels: the motion of scan n in scan n-1, inv(T_{n-1}) T_n, the target of
-the paper's CNN-t (Sec. III-B). The scans are encoded once into a cache on disk, the last part of
-each log (by time) is held out, and the shipped CNN-t (then its refiner, on the adapted network's
-own errors) is fine-tuned on the rest by the trainer. The held-out frames only measure: the
-network written is the last one trained, never one chosen on them.
+the paper's CNN-t (Sec. III-B). The scans are encoded once into a cache on disk, each log split
+by time into a trained part, a validation part and a held-out end, and the shipped CNN-t (then
+its refiner, on the adapted network's own errors) is fine-tuned on the trained parts by the
+trainer. The network written is the epoch, raw or its moving average of the weights, with the
+lowest error on the validation parts; the held-out frames only measure, never choose.
 
 Everything lands in a work folder, each piece written when complete, so the same command run
 again after an interruption continues: mapped logs and encodings are reused, training resumes
@@ -18,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import os
 import time
 from collections.abc import Callable
@@ -41,6 +43,11 @@ MOVING_STEP_M = 0.1  # a step longer than this counts as motion (and as a scored
 MIN_MOVING_SHARE = 0.2  # at least this share of the steps must move
 T_SHARE = 0.75  # of the time budget for the CNN-t; the rest for its refiner
 STEPS_PER_EPOCH = 60  # short epochs: the budget ends within a minute, resume loses little
+VAL_SHARE = 0.1  # the end of each log's trained part chooses the epoch written
+EMA_DECAY = 0.99  # a step's weight in the moving average of the weights (about 100 steps)
+# The CNN-t also learns from frames two apart: a user's few drives hold few fast steps, and a
+# network short of them reads fast steps short and slow ones long (t_err 6-14 % on unseen drives).
+STRIDES = [1, 2]
 
 
 @dataclass
@@ -53,13 +60,16 @@ class AdaptResult:
     logs: list = field(default_factory=list)  # per log: name, frames, trained, held out, path
     minutes: float = 0.0  # training minutes spent (both networks, resumed runs included)
     held_out: dict = field(default_factory=dict)  # frames, before, after (error figures)
+    chosen: dict = field(default_factory=dict)  # the CNN-t's epoch chosen on validation (_chosen)
 
     def format(self) -> str:
-        b, a = self.held_out["before"], self.held_out["after"]
+        b, a, c = self.held_out["before"], self.held_out["after"], self.chosen
         lines = [
             f"adapted {self.model} on {len(self.logs)} log(s), {self.n_rings} beams, "
             f"{sum(x['trained'] for x in self.logs)} frames, {self.minutes:.1f} min of training"
             + (f"; refiner {self.refiner}" if self.refiner else "; no refiner"),
+            f"chosen: epoch {c['epoch']} of {c['epochs']} ({c['weights']}), validation error "
+            f"{c['val_t_err_m']:.3f} m on {c['frames']} frames (the end of each trained part)",
             f"held-out {self.held_out['frames']} frames (last {self.held_out['share']:.0%} of each "
             f"log), per-frame CNN-t error against the refined odometry:",
             f"  before ({b['model']}): median {b['median_pct']:.1f} %, mean {b['mean_m']:.3f} m",
@@ -78,13 +88,14 @@ def adapt(
     holdout: float = 0.2,
     base: str | Path | None = None,
     base_refiner: str | Path | None = None,
-    refiner: bool = True,
+    refiner: bool = False,
     progress: Callable[[str], Callable[[int, int | None], None]] | None = None,
     threads: int = 2,
     lr: float = 1e-4,
     max_epochs: int | None = None,
 ) -> AdaptResult:
-    """Fine-tune the CNN-t (and its refiner) on `logs`; writes `output` and, with a refiner,
+    """Fine-tune the CNN-t on `logs`; writes `output` and, with refiner (off by default: on
+    unseen drives an adapted refiner halved one's t_err and doubled another's), its refiner
     OUTPUT.refine.pt beside it. map_config: the Config the logs are mapped with; from_dirs: one
     results folder of `cnnslam map` per log, reused instead of mapping; progress(label) gives a
     progress(n_done, n_total) callback for mapping and encoding; lr: Adam's learning rate (a
@@ -133,16 +144,18 @@ def adapt(
     r_out = output.with_name(output.stem + ".refine.pt") if refiner and same else None
     t_minutes = minutes * (T_SHARE if r_out else 1.0)
     t_run = _train_t(drives, work, base, same, t_minutes, threads, lr, max_epochs)
+    t_net, t_chosen = _chosen(t_run, drives)
     spent = _spent_minutes(t_run)
     before = _held_out_errors(drives, base if same else None)
-    after = _held_out_errors(drives, t_run / "last.pt")
-    r_run = None
+    after = _held_out_errors(drives, t_net)
+    r_net = r_chosen = None
     if r_out is not None:
         first = work / "first_pass.pt"  # the adapted CNN-t whose errors the refiner learns
-        _write_model(t_run / "last.pt", first, {"first_pass": True})
+        _write_model(t_net, first, {"first_pass": True})
         r_run = _train_refiner(
             drives, work, base_refiner, first, minutes - spent, threads, lr, max_epochs
         )
+        r_net, r_chosen = _chosen(r_run, drives)
         spent += _spent_minutes(r_run)
     result = AdaptResult(
         model=str(t_out),
@@ -156,6 +169,7 @@ def adapt(
             "before": before,
             "after": after,
         },
+        chosen=t_chosen,
     )
     record = {
         "logs": result.logs,
@@ -163,13 +177,15 @@ def adapt(
         "sensor": sorted({d.sensor for d in drives}),
         "minutes": result.minutes,
         "held_out": result.held_out,
+        "chosen": t_chosen,
         "base": base.name,
         "refiner": None if r_out is None else r_out.name,
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
     if r_out is not None:
-        _write_model(r_run / "last.pt", r_out, {**record, "refiner_of": t_out.name})
-    _write_model(t_run / "last.pt", t_out, record)
+        r_record = {**record, "chosen": r_chosen, "refiner_of": t_out.name}
+        _write_model(r_net, r_out, r_record)
+    _write_model(t_net, t_out, record)
     log.info("adapted model written to %s (work files in %s)", t_out, work)
     return result
 
@@ -246,28 +262,39 @@ def _labels(path: Path, results: Path) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class _Drive:
-    """One log's encoded frames in the work folder: a trained and a held-out part."""
+    """One log's encoded frames in the work folder: trained, validation and held-out parts."""
 
     path: Path
-    train_stem: Path
-    held_stem: Path
+    stems: tuple[Path, Path, Path]  # train, val, held
     n_rings: int
     frames: int
+    val: int
     held: int
     sensor: str
 
     @property
     def trained(self) -> int:
-        return self.frames - self.held
+        return self.frames - self.val - self.held
+
+    def part(self, name: str) -> Path:
+        """The encoded frames (.images.npy) of part train, val or held."""
+        return encoded_files(self.stems[("train", "val", "held").index(name)])[0]
 
     def record(self) -> dict:
         return {
             "name": self.path.name,
             "frames": self.frames,
             "trained": self.trained,
+            "validation": self.val,
             "held_out": self.held,
             "sensor": self.sensor,
         }
+
+
+def _split(n: int, holdout: float) -> tuple[int, int]:
+    """(validation, held-out) frame counts of an n-frame log; the rest is trained on."""
+    held = max(int(round(holdout * n)), 3)
+    return max(int(round(VAL_SHARE * (n - held))), 3), held
 
 
 def _base_settings(base: Path) -> EncoderSettings:
@@ -286,16 +313,16 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
     from cnnslam.lidar.rings import RingFiller
 
     n = len(stamps)
-    held = max(int(round(holdout * n)), 3)
-    stem = work / "encoded" / f"{path.stem}-{_log_key(path)}-{_key(stamps[[0, -1]].tolist(), n)}"
-    train_stem, held_stem = (
-        stem.with_name(stem.name + "-train"),
-        stem.with_name(stem.name + "-held"),
-    )
+    val, held = _split(n, holdout)
+    bounds = (0, n - val - held, n - held, n)  # train, val, held
+    labels = hashlib.sha1(np.ascontiguousarray(poses, dtype=np.float64).tobytes()).hexdigest()
+    key = _key(stamps[[0, -1]].tolist(), n, val, held, labels)  # other labels: other files
+    stem = work / "encoded" / f"{path.stem}-{_log_key(path)}-{key}"
+    stems = tuple(stem.with_name(f"{stem.name}-{k}") for k in ("train", "val", "held"))
     meta_path = stem.with_suffix(".json")
-    if is_complete(train_stem) and is_complete(held_stem) and meta_path.is_file():
+    if all(is_complete(s) for s in stems) and meta_path.is_file():
         m = json.loads(meta_path.read_text())
-        return _Drive(path, train_stem, held_stem, m["n_rings"], n, held, m["sensor"])
+        return _Drive(path, stems, m["n_rings"], n, val, held, m["sensor"])
     stem.parent.mkdir(parents=True, exist_ok=True)
     order = np.argsort(stamps)
     c = cfg.input
@@ -316,9 +343,9 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
                     raise InputError(f"{path}: scans with {int(scan.ring.max()) + 1} rings")
                 enc = Encoder(rings, settings.resolution_deg, settings.height_norm_m,
                               settings.min_depth_m)  # fmt: skip
-                arrays = _open_arrays(train_stem, held_stem, n, held, enc)
-            part, j = (arrays[0], k) if k < n - held else (arrays[1], k - (n - held))
-            part[j] = enc.encode_scan(scan)
+                arrays = _open_arrays(stems, [int(c) for c in np.diff(bounds)], enc)
+            p = int(np.searchsorted(bounds, k, side="right")) - 1
+            arrays[p][k - bounds[p]] = enc.encode_scan(scan)
             found[k] = True
             if bar is not None:
                 bar(int(found.sum()), n)
@@ -335,13 +362,16 @@ def _encode(path, cfg, stamps, poses, settings, work, holdout, progress) -> _Dri
     for a in arrays:
         a.flush()
     sensor = f"{enc.n_rings} beams, rings from {getattr(fill, 'method', None) or 'ring field'}"
-    for stem_k, (lo, hi) in ((train_stem, (0, n - held)), (held_stem, (n - held, n))):
+    for p, stem_p in enumerate(stems):
         meta = {"encoder": enc.settings.to_dict(), "log": str(path)}
-        _finish(stem_k, step_motions(poses[lo:hi]), meta)
+        _finish(stem_p, step_motions(poses[bounds[p] : bounds[p + 1]]), meta)
     with atomic_write(meta_path) as f:
         json.dump({"n_rings": enc.n_rings, "sensor": sensor}, f)
-    log.info("encoded %s: %d frames (%d held out) in %s", path.name, n, held, stem.parent)
-    return _Drive(path, train_stem, held_stem, enc.n_rings, n, held, sensor)
+    log.info(
+        "encoded %s: %d frames (%d validate, %d held out) in %s",
+        path.name, n, val, held, stem.parent,
+    )  # fmt: skip
+    return _Drive(path, stems, enc.n_rings, n, val, held, sensor)
 
 
 def _label_of(stamp_ns: int, stamps: np.ndarray, order: np.ndarray) -> int | None:
@@ -352,11 +382,11 @@ def _label_of(stamp_ns: int, stamps: np.ndarray, order: np.ndarray) -> int | Non
     return None if k is None or abs(int(stamps[k]) - stamp_ns) > 1_000_000 else int(k)
 
 
-def _open_arrays(train_stem: Path, held_stem: Path, n: int, held: int, enc: Encoder):
+def _open_arrays(stems, counts, enc: Encoder):
     """Memory-mapped .npy files for the frames, under temporary names until complete."""
     shape = (3, enc.n_rings, enc.cols)
     out = []
-    for stem, count in ((train_stem, n - held), (held_stem, held)):
+    for stem, count in zip(stems, counts, strict=True):
         tmp = _tmp(encoded_files(stem)[0])
         out.append(np.lib.format.open_memmap(tmp, "w+", np.float32, (count, *shape)))
     return out
@@ -398,8 +428,8 @@ def _common(drives, base: Path, n_rings: int, threads: int, lr: float, epochs) -
         },
         "data": {
             "root": "/",
-            "train": [str(encoded_files(d.train_stem)[0]) for d in drives],
-            "val": [str(encoded_files(d.held_stem)[0]) for d in drives],
+            "train": [str(d.part("train")) for d in drives],
+            "val": [str(d.part("val")) for d in drives],
             # The shipped CNN-t's augmentations (cnnslam/weights/MODELS.md): the user's few
             # drives must not teach the network their places' speeds.
             "augment_yaw_deg": 5.0,
@@ -415,9 +445,10 @@ def _common(drives, base: Path, n_rings: int, threads: int, lr: float, epochs) -
             "loss": "mse",
             "mse_warmup_epochs": 0,
             "max_steps_per_epoch": STEPS_PER_EPOCH,
-            "max_val_samples": 120,
+            "max_val_samples": None,
             "bn_batches": 20,
-            "ema_decay": 0.0,
+            "ema_decay": EMA_DECAY,
+            "select": "val_t_err_m",
             "distance_weight_m": 0.2,
         },
         "output": {"resume": True, "progress": False},
@@ -445,9 +476,9 @@ def _train(config: dict, run: Path, minutes: float) -> Path:
 
     def each(epoch: int, row: dict) -> None:
         log.info(
-            "%s epoch %d: %.1f of %.1f min, held-out error %.3f m",
+            "%s epoch %d: %.1f of %.1f min, validation error %.3f m (moving average %.3f m)",
             run.name.split("-")[0], epoch + 1, _spent_minutes(run), minutes,
-            row.get("val_t_err_m", float("nan")),
+            row.get("val_t_err_m", math.nan), row.get("ema_val_t_err_m", math.nan),
         )  # fmt: skip
 
     train(config, callback=each)
@@ -470,6 +501,7 @@ def _train_t(drives, work, base: Path, same: bool, minutes, threads, lr, epochs)
     # The same beam count: the whole shipped network goes on learning; another: its
     # convolutions (Sec. III-B's CNN part) start a new fully connected head.
     config["init_from" if same else "init_cnn_from"] = str(base)
+    config["data"]["strides"] = STRIDES
     if not same:
         config["optim"]["lr"] = 3 * lr  # a fresh head learns from scratch
     return _train(config, _run_dir(work, "cnn_t", config), minutes)
@@ -497,6 +529,28 @@ def _train_refiner(drives, work, base_refiner, first: Path, minutes, threads, lr
 # Evaluation and the checkpoint -----------------------------------------------------------------
 
 
+def _chosen(run: Path, drives) -> tuple[Path, dict]:
+    """The network of a run with the lowest validation error (the trainer's epoch scores, the
+    mean translation error on the validation parts): the best epoch of the raw weights or of
+    their moving average. The held-out frames play no part. Returns its file and a record."""
+    from cnnslam.nn.checkpoint import load_checkpoint
+
+    history = load_checkpoint(run / "last.pt").meta["history"]
+    raw = min(history, key=lambda h: h["score"])
+    options = [(raw["score"], raw["epoch"], "raw weights", run / "best.pt")]
+    if (run / "ema_best.pt").is_file():
+        ema = min(history, key=lambda h: h.get("ema_score", math.inf))
+        options.append((ema["ema_score"], ema["epoch"], "moving average", run / "ema_best.pt"))
+    err, epoch, weights, path = min(options, key=lambda o: o[0])
+    return path, {
+        "epoch": int(epoch),
+        "epochs": len(history),
+        "weights": weights,
+        "val_t_err_m": round(float(err), 5),
+        "frames": sum(d.val for d in drives),
+    }
+
+
 def _held_out_errors(drives, model_path: Path | None) -> dict:
     """Per-frame error of a CNN-t's streamed translations on the held-out frames against the
     labels: the median relative error over the moving steps, and the mean in metres. Without a
@@ -508,7 +562,7 @@ def _held_out_errors(drives, model_path: Path | None) -> dict:
     model = None if model_path is None else TranslationModel.load(model_path)
     errs, truth = [], []
     for d in drives:
-        images, motion, _ = read_encoded(encoded_files(d.held_stem)[0])
+        images, motion, _ = read_encoded(d.part("held"))
         t = motion[:, :3, 3]
         if model is not None:
             e = first_pass_errors(model, Sequence(d.path.stem, images, motion))
