@@ -176,7 +176,9 @@ class LoopsConfig(_Section):
         0.05, "density image cells below this fraction of the densest are empty"
     )
     hamming_distance_threshold: int = _opt(
-        50, "bits, farthest ORB descriptor match between two density images"
+        40,
+        "bits, farthest ORB descriptor match between two density images (MapClosures' 50 finds "
+        "more places but its search costs a query ~0.3 s once the database holds a few dozen maps)",
     )
     min_descriptor_inliers: int = _opt(
         5, "matched features that agree on one alignment needed for a candidate"

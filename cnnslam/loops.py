@@ -134,7 +134,7 @@ class LoopCloser:
         local_map_voxel_m: float = 0.5,
         density_map_resolution_m: float = 0.5,
         density_threshold: float = 0.05,
-        hamming_distance_threshold: int = 50,
+        hamming_distance_threshold: int = 40,
         min_descriptor_inliers: int = 5,
         max_candidates_per_map: int = 3,
         coarse_voxel_m: float = 1.0,

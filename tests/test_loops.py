@@ -219,7 +219,9 @@ def test_a_drive_with_several_true_loops_gets_consistent_corrections(
     the map they correct is the true one all the way round both laps."""
     log, gt = two_laps
     _, off = _map(monkeypatch, log, gt, tmp_path / "off", {"enabled": False}, yaw_drift_deg=0.01)
-    summary, on = _map(monkeypatch, log, gt, tmp_path / "on", yaw_drift_deg=0.01)
+    # MapClosures' own descriptor threshold: more places found (13 here, 8 at the default)
+    many = {"hamming_distance_threshold": 50}
+    summary, on = _map(monkeypatch, log, gt, tmp_path / "on", many, yaw_drift_deg=0.01)
     assert np.linalg.norm(off[-1, :3, 3] - gt[-1, :3, 3]) > 0.5  # two laps of heading drift
     rows = _rows(tmp_path / "on" / "loops.csv")
     accepted = [r for r in rows if r["accepted"] == "1"]
