@@ -367,7 +367,13 @@ def adapt(
     holdout: Annotated[
         float, typer.Option(help="Share of each log (its end) held out to measure the gain.")
     ] = 0.2,
-    refiner: Annotated[bool, typer.Option(help="Also adapt the refining CNN-t.")] = True,
+    refiner: Annotated[
+        bool,
+        typer.Option(
+            help="Also adapt the refining CNN-t (on the simulated OS1-64 shift it halved one "
+            "test drive's error and doubled the other's)."
+        ),
+    ] = False,
 ) -> None:
     """Fine-tune the CNN-t on your own logs: each is mapped with the registration-refined
     odometry, whose poses are the labels. Run the same command again to resume."""

@@ -173,13 +173,13 @@ def test_cli_adapt_and_info(vlp16_log, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # a relative output and work folder, as users type them
     r = CliRunner().invoke(
         app,
-        ["adapt", str(vlp16_log), "-o", "m.pt", "--minutes", "0.05", "--from", str(labels),
-         "--no-refiner"],
+        ["adapt", str(vlp16_log), "-o", "m.pt", "--minutes", "0.05", "--from", str(labels)],
     )  # fmt: skip
     assert r.exit_code == 0, r.output
     assert "held-out 14 frames" in r.output and "--model" in r.output
     r = CliRunner().invoke(app, ["info", str(tmp_path / "m.pt")])
     assert r.exit_code == 0 and "16 beams" in r.output and "Held out:   14 frames" in r.output
+    assert "Chosen:     epoch 1 of 1" in r.output and "Refiner:    none" in r.output
     meta = json.loads(json.dumps(load_checkpoint(tmp_path / "m.pt").meta))  # plain JSON
     assert 0 < meta["adapted"]["minutes"] < 1  # one short epoch
 

@@ -182,6 +182,12 @@ def describe(path: str | Path) -> str:
                 f"{b['median_pct']:.1f} % -> {a['median_pct']:.1f} %, mean {b['mean_m']:.3f} -> "
                 f"{a['mean_m']:.3f} m (before: {b['model']})"
             )
+        c = rec.get("chosen") or {}
+        if c:
+            lines.append(
+                f"Chosen:     epoch {c['epoch']} of {c['epochs']} ({c['weights']}), validation "
+                f"error {c['val_t_err_m']:.3f} m on {c['frames']} frames"
+            )
         if rec.get("refiner_of"):
             lines.append(f"Refiner of: {rec['refiner_of']}")
         elif "refiner" in rec:
