@@ -62,8 +62,8 @@ class ModelConfig(_Section):
 class OdometryConfig(_Section):
     registration: bool = _opt(
         True,
-        "refine each CNN + IMU step by scan-to-map registration (small_gicp); false: the "
-        "paper's pure CNN + IMU odometry",
+        "refine each CNN + IMU step by scan-to-map registration (small_gicp); false: CNN + IMU "
+        "odometry alone (with graph.imu_mode: rotation, the paper's)",
     )
     translation_sigma_floor_m: float = _opt(
         0.01, "m, lower bound of the CNN-t's per-axis sigma (its learned variance)"

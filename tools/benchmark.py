@@ -121,14 +121,17 @@ ROWS = {
     "d": "KISS-ICP",
     "e": "small_gicp frame-to-frame GICP",
     "f": "classifier rotation (W = 3) + CNN-t translation (no IMU)",
-    "g": "cnnslam map, the paper's path: CNN-t + IMU, GTSAM graph, no registration "
-    "(`odometry.registration: false`)",
+    "g": "cnnslam map, the paper's path: CNN-t + IMU rotation, GTSAM graph, no registration "
+    "(`odometry.registration: false`, `graph.imu_mode: rotation`)",
     "h": "GenZ-ICP",
     "i": "small_gicp scan-to-map VGICP (no CNN, no IMU)",
 }
 # The rows of Table IV (every log), and what runs them: `cnnslam map` with these config
 # overrides, or a peer of cnnslam.evaluation.peers.
-MAPPER_ROWS = {"b": {}, "g": {"odometry": {"registration": False}}}
+MAPPER_ROWS = {
+    "b": {},
+    "g": {"odometry": {"registration": False}, "graph": {"imu_mode": "rotation"}},
+}
 PEER_ROWS = {"d": "kiss-icp", "h": "genz-icp", "e": "small-gicp", "i": "small-gicp-vgicp"}
 LOG_ROWS = ("b", "g", "d", "h", "e", "i")
 # Where a log has no ground truth (the real clip), these rows are the references.
