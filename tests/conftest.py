@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-"""Shared fixtures: the real KITTI reference data (skipped when absent) and PointCloud2 builders."""
+"""Shared fixtures: the real KITTI reference data (skipped when absent), PointCloud2 builders and
+a stand-in CNN-t."""
 
 from __future__ import annotations
 
@@ -71,3 +72,21 @@ def structured_bytes(layout: list[tuple[str, int, str]], itemsize: int, columns:
     for name, values in columns.items():
         arr[name] = values
     return arr.tobytes()
+
+
+class StepCnn:
+    """A stand-in CNN-t that reads every step as 1 m forward with a 2 cm sigma."""
+
+    n_previous = 1
+
+    def __init__(self) -> None:
+        self.pushed = 0
+
+    def encoder(self):
+        from cnnslam.lidar.encoding import Encoder
+
+        return Encoder(n_rings=4)
+
+    def push(self, image):
+        self.pushed += 1
+        return None if self.pushed == 1 else (np.array([1.0, 0.0, 0.0]), np.eye(3) * 0.02**2)

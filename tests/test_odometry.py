@@ -4,29 +4,13 @@
 from __future__ import annotations
 
 import numpy as np
+from conftest import StepCnn
 
 from cnnslam.graph import PoseGraph
-from cnnslam.lidar.encoding import Encoder
 from cnnslam.odometry import Odometry, RotationSource
 from cnnslam.types import Scan
 
 NS = 1_000_000_000
-
-
-class StepCnn:
-    """A stand-in CNN-t that reads every step as 1 m forward with a 2 cm sigma."""
-
-    n_previous = 1
-
-    def __init__(self) -> None:
-        self.pushed = 0
-
-    def encoder(self):
-        return Encoder(n_rings=4)
-
-    def push(self, image):
-        self.pushed += 1
-        return None if self.pushed == 1 else (np.array([1.0, 0.0, 0.0]), np.eye(3) * 0.02**2)
 
 
 def _scan(t_s: float) -> Scan:

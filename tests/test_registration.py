@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import StepCnn
 
 from cnnslam.geometry import inv_pose, make_pose, rotation_angle, so3_exp
 from cnnslam.graph import PoseGraph
@@ -312,24 +313,6 @@ def test_prepare_tells_the_blind_axis_before_aligning():
     assert reg.prepare(_seen_from(street, TRUTH)) == 0
 
 
-class ZeroCnn:
-    """A stand-in CNN-t that reads a standstill, as it would from an almost empty range image."""
-
-    n_previous = 1
-
-    def __init__(self) -> None:
-        self.pushed = 0
-
-    def encoder(self):
-        from cnnslam.lidar.encoding import Encoder
-
-        return Encoder(n_rings=4)
-
-    def push(self, image):
-        self.pushed += 1
-        return np.zeros(3), np.eye(3) * 0.02**2
-
-
 def test_a_blinded_scan_keeps_constant_velocity_and_the_cnn_is_not_read(street):
     from cnnslam.odometry import Odometry, RotationSource
     from cnnslam.types import Scan
@@ -337,7 +320,7 @@ def test_a_blinded_scan_keeps_constant_velocity_and_the_cnn_is_not_read(street):
     near = street[np.linalg.norm(street[:, :2] - [8.4, 3.4], axis=1) < 4.0]
     truths = [make_pose(t=[0.5 * k, 0.0, 0.0]) for k in range(7)]
     warnings: list = []
-    cnn = ZeroCnn()
+    cnn = StepCnn()  # 1 m a step where the truth is 0.5 m: read, it would show
     odo = Odometry(
         PoseGraph(),
         cnn,
