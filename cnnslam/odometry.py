@@ -557,11 +557,12 @@ def classifier_rotation_model(paths: list, threads: int = 1):
     return ClassifierRotationModel.load(paths, threads=threads)
 
 
-def registration(cfg):
-    """The Registration of a RegistrationConfig."""
-    from cnnslam.registration import Registration
+def registration(cfg, process: bool = False):
+    """The Registration of a RegistrationConfig; process: run in a worker process beside the
+    reader and map threads (RegistrationProcess)."""
+    from cnnslam.registration import Registration, RegistrationProcess
 
-    return Registration(
+    return (RegistrationProcess if process else Registration)(
         downsample_m=cfg.downsample_m,
         map_voxel_m=cfg.map_voxel_m,
         map_horizon_scans=cfg.map_horizon_scans,

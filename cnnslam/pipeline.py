@@ -140,8 +140,12 @@ class Mapper:
     def run(self) -> MapSummary:
         """Odometry, optimisation, map and results, in that order."""
         t0 = time.perf_counter()
-        with _deferred_interrupt(self):
+        with _deferred_interrupt(self), contextlib.ExitStack() as stack:
+            stack.callback(self._close_registration)
             self._open_log()
+            if self.config.output.write_picture:  # its process starts while the odometry runs
+                self._painter = _painter()
+                stack.callback(self._painter.close)
             self._build_odometry()
             self._run_odometry()
             self._close_loops()
@@ -189,7 +193,9 @@ class Mapper:
                 cfg.model.rotation_checkpoint, cfg.model.rotation_classifiers, cfg.model.threads
             )
             self.rotations = odometry.RotationSource(imu, networks, warn=self._warn)
-            reg = odometry.registration(cfg.registration) if cfg.odometry.registration else None
+            reg = None
+            if cfg.odometry.registration:
+                reg = odometry.registration(cfg.registration, process=True)
             self.ring_filler = RingFiller(cfg.input.sensor)
         if imu is None:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
@@ -245,6 +251,7 @@ class Mapper:
             self.summary.interrupted = True
             log.warning("interrupted after %d scans: finishing with those", len(self.stamps_ns))
         finally:
+            self._close_registration()  # its worker process is done
             if keeper is not None:
                 keeper.close()  # every queued sweep stored (or its error raised)
         if len(self.stamps_ns) < 2:
@@ -282,6 +289,11 @@ class Mapper:
             )
             return None
         return translation
+
+    def _close_registration(self) -> None:
+        reg = getattr(getattr(self, "odometry", None), "registration", None)
+        if reg is not None and hasattr(reg, "close"):
+            reg.close()
 
     @property
     def stamps_ns(self) -> list[int]:
@@ -369,6 +381,16 @@ class Mapper:
     def _write_results(self) -> None:
         out = self.out_dir
         with self.timer("write"):
+            if self.config.output.write_picture:
+                # drawn by the painter's process while the rest is written
+                from cnnslam.visualization import height_image
+
+                xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
+                height = height_image(xyz) if xyz is not None and len(xyz) else None
+                gt = getattr(self, "gt_poses", None)
+                loops = getattr(self, "loop_edges", None)
+                path = str(out / "map_topview.png")
+                self._painter.post("paint", path, self.poses, height, gt, loops)
             write_kitti_poses(out / "poses_kitti.txt", self.poses)
             write_tum(out / "poses_tum.txt", np.asarray(self.stamps_ns), self.poses)
             with atomic_write(out / "config.yaml") as f:
@@ -381,12 +403,7 @@ class Mapper:
                 values = intensity if color == "intensity" else xyz[:, 2]
                 write_ply(out / "map.ply", xyz, intensity=intensity, rgb=colorize(values, color))
             if self.config.output.write_picture:
-                from cnnslam.visualization import top_view
-
-                xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
-                gt = getattr(self, "gt_poses", None)
-                loops = getattr(self, "loop_edges", None)
-                top_view(out / "map_topview.png", self.poses, xyz, gt, loops=loops)
+                self._painter.close()  # the top view written (or its error raised)
 
     def _write_summary(self) -> None:
         """summary.json last: its presence says the run finished (all the rest is in place)."""
@@ -424,6 +441,19 @@ class Mapper:
                 return
         log.warning(message)
         self.summary.warnings.append({"message": message, "count": 1})
+
+
+def _painter():
+    """The top view's painter: a worker process (TopViewPainter), or the same in this process
+    where none can be started."""
+    from cnnslam.visualization import TopViewPainter
+    from cnnslam.worker import InProcess, ProcessWorker
+
+    try:
+        return ProcessWorker("cnnslam.visualization:TopViewPainter", {}, "top view")
+    except OSError as e:
+        log.debug("no worker process for the top view (%s): drawn in this one", e)
+        return InProcess(TopViewPainter())
 
 
 def _thinning(cfg: Config, keep: bool) -> tuple[float, float, float] | None:

@@ -207,3 +207,41 @@ def without_weak_directions(H: np.ndarray, ratio: float) -> tuple[np.ndarray, in
     w, V = np.linalg.eigh(H[3:, 3:])
     weak = V[:, w < ratio * w.max()]
     return without_directions(H, weak), weak.shape[1]
+
+
+class RegistrationProcess:
+    """A Registration run in a worker process (cnnslam.worker), with the same methods: small_gicp
+    holds the GIL for the whole of each call (8 ms a scan of a 64-beam sweep), which in the
+    mapper's own process would stop the reader decoding the next scan and the map keeper
+    storing the last. update() and restart() are sent without waiting for them."""
+
+    def __init__(self, **kwargs) -> None:
+        from cnnslam.worker import ProcessWorker
+
+        self._worker = ProcessWorker("cnnslam.registration:Registration", kwargs, "registration")
+        self.sparse = ""
+        self.last_rejection: str | None = None
+
+    def restart(self, first: np.ndarray, xyz: np.ndarray) -> None:
+        self._worker.post("restart", np.asarray(first), np.asarray(xyz))
+
+    def register(self, xyz: np.ndarray, guess: np.ndarray) -> Registered | None:
+        self.prepare(xyz)
+        return self.align(guess)
+
+    def prepare(self, xyz: np.ndarray) -> int:
+        weak, self.sparse = self._worker.call("prepare", np.asarray(xyz), after=("sparse",))
+        return weak
+
+    def align(self, guess: np.ndarray) -> Registered | None:
+        result, self.last_rejection = self._worker.call(
+            "align", np.asarray(guess), after=("last_rejection",)
+        )
+        return result
+
+    def update(self, T: np.ndarray) -> None:
+        self._worker.post("update", np.asarray(T))
+
+    def close(self) -> None:
+        """Ends the worker process, once it has done what was sent."""
+        self._worker.close()

@@ -22,7 +22,7 @@ TOP_VIEW_CELLS = 1200  # cells along the longer side of the map image
 HEIGHT_LABEL = "height z [m], highest point per cell (frame of the first scan)"
 
 
-def _height_image(map_xyz: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float, float]]:
+def height_image(map_xyz: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float, float]]:
     """The map as an image of the highest point per cell, and its extent (x0, x1, y0, y1) in m:
     as clear as a scatter of every point, and milliseconds instead of seconds for millions."""
     xy = map_xyz[:, :2].astype(np.float64)
@@ -43,10 +43,12 @@ def top_view_figure(
     map_xyz: np.ndarray | None = None,
     gt_poses: np.ndarray | None = None,
     loops: list[tuple[int, int]] | None = None,
+    height: tuple[np.ndarray, tuple[float, float, float, float]] | None = None,
 ) -> Figure:
     """A top view (x-y) of the map coloured by height, with its colour bar, the trajectory and
     the ground truth drawn over it, and the accepted loops (pairs of scan indices) as lines
-    between the two poses they join."""
+    between the two poses they join. height: the map's height image (height_image), in place
+    of its points."""
     import matplotlib.patheffects as pe
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -55,8 +57,10 @@ def top_view_figure(
     fig = Figure(figsize=(9, 9), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    if map_xyz is not None and len(map_xyz):
-        top, extent = _height_image(map_xyz)
+    if height is None and map_xyz is not None and len(map_xyz):
+        height = height_image(map_xyz)
+    if height is not None:
+        top, extent = height
         lo, hi = np.nanpercentile(top, [2, 98])
         image = ax.imshow(
             top, origin="lower", extent=extent, cmap="viridis", vmin=lo, vmax=hi,
@@ -94,13 +98,31 @@ def top_view(
     map_xyz: np.ndarray | None = None,
     gt_poses: np.ndarray | None = None,
     loops: list[tuple[int, int]] | None = None,
+    height: tuple[np.ndarray, tuple[float, float, float, float]] | None = None,
 ) -> None:
     """Write the top view (top_view_figure) as a PNG, atomically."""
     path = Path(path)
-    fig = top_view_figure(poses, map_xyz, gt_poses, loops)
+    fig = top_view_figure(poses, map_xyz, gt_poses, loops, height)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
     fig.savefig(tmp, bbox_inches="tight")
     os.replace(tmp, path)
+
+
+class TopViewPainter:
+    """top_view in a worker process (cnnslam.worker) that loads matplotlib and its fonts while
+    the odometry runs, and draws while the mapper writes the rest: a third of a second of
+    import and first drawing, which a short log would otherwise wait for at its end."""
+
+    def __init__(self) -> None:
+        import io
+
+        fig = top_view_figure(
+            np.tile(np.eye(4), (2, 1, 1)), height=(np.zeros((2, 2)), (0, 1, 0, 1))
+        )
+        fig.savefig(io.BytesIO(), format="png", bbox_inches="tight")
+
+    def paint(self, path: str, poses: np.ndarray, height, gt_poses, loops) -> None:
+        top_view(path, poses, None, gt_poses, loops, height)
 
 
 def _no_display() -> str | None:

@@ -334,3 +334,36 @@ def test_several_ground_truth_topics_are_ignored_with_a_warning(tmp_path, caplog
     assert "several" in caplog.text and "--gt-topic" in caplog.text
     gt = McapReader(path, gt_topic="/ground_truth").ground_truth()
     assert np.allclose(gt.T[:, 0, 3], [0.0, 1.0, 2.0])
+
+
+def test_imu_and_ground_truth_read_in_one_pass_over_many_chunks(tmp_path):
+    """IMU and ground truth interleaved with the scans over many chunks (as a recorder writes
+    them) come back whole and in stamp order from the one two-thread pass; a damaged chunk in
+    that pass is a clear error."""
+    rng = np.random.default_rng(5)
+    scans = make_scans(12, points=2000)
+    path = tmp_path / "many.mcap"
+    imu_t = T0 + np.arange(120) * 10_000_000
+    gyro, accel = rng.normal(size=(120, 3)), rng.normal(size=(120, 3))
+    with McapWriter(path, chunk_size=10_000) as w:  # a chunk a scan
+        for k, s in enumerate(scans):
+            w.write_scan(s)
+            w.write_imu(
+                imu_t[10 * k : 10 * k + 10], gyro[10 * k : 10 * k + 10], accel[10 * k : 10 * k + 10]
+            )
+            w.write_pose(imu_t[10 * k : 10 * k + 1], poses(12)[k : k + 1])
+    r = McapReader(path)
+    assert len(r._files[0].chunk_indexes) >= 12
+    imu, gt = r.imu(), r.ground_truth()
+    np.testing.assert_array_equal(imu.stamp_ns, imu_t)
+    np.testing.assert_array_equal(imu.gyro, gyro)
+    np.testing.assert_array_equal(imu.accel, accel)
+    np.testing.assert_array_equal(gt.stamp_ns, imu_t[::10])
+    np.testing.assert_allclose(gt.T, poses(12), atol=1e-12)
+    assert_same_scans(list(r), scans)
+    data = bytearray(path.read_bytes())
+    mid = len(data) // 2
+    data[mid : mid + 64] = b"\xff" * 64
+    path.write_bytes(bytes(data))
+    with pytest.raises(McapError, match="many.mcap: damaged data after"):
+        McapReader(path).imu()

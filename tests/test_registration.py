@@ -14,9 +14,11 @@ from cnnslam.odometry import fuse
 from cnnslam.registration import (
     SIZE_HISTORY,
     Registration,
+    RegistrationProcess,
     weak_directions,
     without_weak_directions,
 )
+from cnnslam.worker import ProcessWorker, WorkerError
 
 CNN_X_M = 0.7  # the CNN's step along the corridor
 CNN_SIGMA_M = 0.02  # 2 cm, a confident CNN-t
@@ -371,3 +373,59 @@ def test_a_log_that_starts_moving_has_its_first_scans_put_back_straight(street):
     assert max(straight) < 0.01, straight
     # Step 2, the first against the map of scans 0 and 1: 2.7 cm off with them skewed
     assert skewed[1] > 0.02 and skewed[1] > 5 * straight[1], (straight, skewed)
+
+
+# -- the registration in a worker process ------------------------------------------------------
+
+
+def test_registration_process_answers_as_the_registration_itself(street):
+    """The mapper's RegistrationProcess: the same results, rejections and sparse verdicts as a
+    Registration in this process, update() and restart() included."""
+    scan, far = _seen_from(street, TRUTH), TRUTH @ make_pose(t=[300.0, 0.0, 0.0])
+    near = _seen_from(street[np.linalg.norm(street[:, :2] - [8.4, 3.4], axis=1) < 4.0], TRUTH)
+    inline, remote = Registration(), RegistrationProcess()
+    try:
+        for reg in (inline, remote):
+            assert reg.register(street, np.eye(4)) is None and reg.last_rejection is None
+            reg.update(np.eye(4))
+        for xyz, guess in ((scan, GUESS), (scan, far), (near, GUESS), (scan, TRUTH)):
+            a, b = inline.register(xyz, guess), remote.register(xyz, guess)
+            assert (a is None) == (b is None)
+            assert (inline.last_rejection, inline.sparse) == (remote.last_rejection, remote.sparse)
+            if a is not None:
+                np.testing.assert_allclose(b.T, a.T, atol=1e-5)  # OpenMP sums: any order
+                scale = np.abs(a.information).max()
+                np.testing.assert_allclose(b.information, a.information, atol=1e-4 * scale)
+                inline.update(a.T)
+                remote.update(b.T)
+        assert remote.last_rejection is None and _errors(b.T, TRUTH)[0] < 0.01
+        for reg in (inline, remote):
+            reg.restart(street, scan)  # the map again: the street, then the scan at TRUTH
+            reg.update(TRUTH)
+        a, b = inline.register(scan, GUESS), remote.register(scan, GUESS)
+        np.testing.assert_allclose(b.T, a.T, atol=1e-5)  # OpenMP sums: any order
+    finally:
+        remote.close()
+    with pytest.raises(WorkerError, match="registration process was closed"):
+        remote.update(np.eye(4))
+
+
+def test_worker_errors_reach_the_caller_and_ctrl_c_does_not_stop_it(street):
+    import os
+    import signal
+
+    worker = ProcessWorker("cnnslam.registration:Registration", {}, "registration")
+    try:
+        worker.post("align", np.eye(4))  # nothing prepared: its error comes with the next answer
+        with pytest.raises(AttributeError, match="NoneType"):
+            worker.call("prepare", street)
+        # The mapper decides what Ctrl-C means; the worker goes on answering.
+        os.kill(worker._proc.pid, signal.SIGINT)
+        assert worker.call("prepare", street, after=("sparse",)) == (0, "")
+    finally:
+        worker.close()
+    assert worker._proc.returncode == 0
+    broken = ProcessWorker("cnnslam.registration:NoSuchThing", {}, "registration")
+    with pytest.raises(AttributeError, match="NoSuchThing"):
+        broken.call("prepare", street)
+    broken.close()

@@ -27,6 +27,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the cnnslam command doe
 
 from cnnslam.config import load_config  # noqa: E402
 from cnnslam.pipeline import Mapper  # noqa: E402
+from cnnslam.runtime import reuse_large_blocks  # noqa: E402
 
 TARGET_SCANS_PER_S = 20.0
 TARGET_RATIO = 1.5  # cnnslam map end to end over KISS-ICP's scans/s (issue 37)
@@ -193,6 +194,7 @@ def main() -> None:
     ap.add_argument("--memory", action="store_true", help="peak RSS of the mapper alone")
     ap.add_argument("--sample-every", type=int, default=50, help="--memory: RSS every k scans")
     args = ap.parse_args()
+    reuse_large_blocks()  # the allocator policy of the cnnslam command (cli.main)
     if args.memory:
         bench_memory(args)
     else:

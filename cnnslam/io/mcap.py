@@ -4,20 +4,23 @@
 from __future__ import annotations
 
 import heapq
+import io
 import logging
 import os
 import struct
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError as _LibMcapError
 from mcap.reader import NonSeekingReader, SeekingReader
-from mcap.records import Channel, Message, MessageIndex, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Message, MessageIndex, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType
 from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer as Ros2Writer
@@ -357,6 +360,7 @@ class _File:
             if summary is None or summary.statistics is None or not summary.chunk_indexes:
                 raise _LibMcapError("no summary")
             self.schemas, self.channels = summary.schemas, summary.channels
+            self.chunk_indexes = summary.chunk_indexes
             stats = summary.statistics.channel_message_counts
             self.count = {cid: int(stats.get(cid, 0)) for cid in self.channels}
             self.first: dict[int, int] = {}
@@ -428,6 +432,41 @@ class _File:
                     f"{self.path}: damaged data after {n} messages of {', '.join(topics)} ({e})"
                 ) from None
 
+    def unordered_messages(
+        self, topics: set[str]
+    ) -> Iterator[tuple[Schema | None, Channel, Message]]:
+        """Messages of these topics, in no particular order, their chunks decompressed by two
+        threads (zstd and the CRC let go of the GIL): for the IMU and ground truth, whose few
+        messages share every chunk of the point clouds and are sorted by stamp once read."""
+        if self.streamed:
+            yield from self.messages(topics)
+            return
+        ids = {cid for cid, ch in self.channels.items() if ch.topic in topics}
+        chunks = [ci for ci in self.chunk_indexes if ids & set(ci.message_index_offsets)]
+        fd = os.open(self.path, os.O_RDONLY)
+
+        def load(ci) -> list[Message]:
+            # the Chunk record's body: after its opcode (1 byte) and length (8)
+            body = os.pread(fd, ci.chunk_length - 9, ci.chunk_start_offset + 9)
+            chunk = Chunk.read(ReadDataStream(io.BytesIO(body)))
+            records = breakup_chunk(chunk, validate_crc=True)
+            return [r for r in records if isinstance(r, Message) and r.channel_id in ids]
+
+        n = 0
+        try:
+            with ThreadPoolExecutor(max_workers=2, thread_name_prefix="cnnslam-mcap") as pool:
+                for messages in pool.map(load, chunks):
+                    for msg in messages:
+                        channel = self.channels[msg.channel_id]
+                        n += 1
+                        yield self.schemas.get(channel.schema_id), channel, msg
+        except Exception as e:  # noqa: BLE001 - damaged chunk: zstd, lz4, CRC or record errors
+            raise McapError(
+                f"{self.path}: damaged data after {n} messages of {', '.join(topics)} ({e})"
+            ) from None
+        finally:
+            os.close(fd)
+
     def decode(self, schema: Schema | None, channel: Channel, msg: Message) -> Any:
         decoder = self.decoders.decoder_for(channel.message_encoding, schema)
         if decoder is None:
@@ -455,6 +494,7 @@ class McapReader:
         self.lidar_topic = self._pick(lidar_topic, (POINTCLOUD2,), "lidar", required=True)
         self.imu_topic = self._pick(imu_topic, (IMU,), "imu", required=False)
         self.gt_topic = self._pick(gt_topic, (POSE_STAMPED, ODOMETRY), "gt", required=False)
+        self._side: dict[str, list[Any]] | None = None  # see _side_messages
 
     def _topic_table(self) -> dict[str, TopicSummary]:
         table: dict[str, TopicSummary] = {}
@@ -522,16 +562,28 @@ class McapReader:
     def __len__(self) -> int:
         return self.num_scans
 
-    def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
-        """(log time, decoded message) of one topic over all files, merged in log-time order."""
+    def messages(self, topic: str | set[str]) -> Iterator[tuple[int, Any]]:
+        """(log time, decoded message) of one topic (or several) over all files, merged in
+        log-time order."""
+        topics = {topic} if isinstance(topic, str) else set(topic)
+        for t, _, decode in self._messages(topics):
+            yield t, decode
 
-        def one(k: int, f: _File) -> Iterator[tuple[int, int, int, Callable[[], Any]]]:
-            for n, (schema, channel, msg) in enumerate(f.messages({topic})):
-                yield msg.log_time, k, n, lambda s=schema, c=channel, m=msg: f.decode(s, c, m)
+    def _messages(self, topics: set[str]) -> Iterator[tuple[int, str, Callable[[], Any]]]:
+        def one(k: int, f: _File) -> Iterator[tuple[int, int, int, str, Callable[[], Any]]]:
+            for n, (schema, channel, msg) in enumerate(f.messages(topics)):
+                decode = lambda s=schema, c=channel, m=msg: f.decode(s, c, m)  # noqa: E731
+                yield msg.log_time, k, n, channel.topic, decode
 
         # Files of a split log are merged by log time, so overlapping splits stay ordered.
-        for t, _, _, decode in heapq.merge(*(one(k, f) for k, f in enumerate(self._files))):
-            yield t, decode
+        merged = heapq.merge(*(one(k, f) for k, f in enumerate(self._files)))
+        for t, _, _, topic, decode in merged:
+            yield t, topic, decode
+
+    def _unordered(self, topics: set[str]) -> Iterator[tuple[str, Callable[[], Any]]]:
+        for f in self._files:
+            for schema, channel, msg in f.unordered_messages(topics):
+                yield channel.topic, lambda s=schema, c=channel, m=msg, f=f: f.decode(s, c, m)
 
     def _decoded(self, topic: str, bad: _Skips) -> Iterator[Any]:
         for _, decode in self.messages(topic):
@@ -541,6 +593,26 @@ class McapReader:
                 raise
             except _DECODE_ERRORS as e:
                 bad.add("corrupted", e)
+
+    def _side_messages(self, topic: str) -> list[Any]:
+        """The decoded messages of the IMU or the ground-truth topic. Both are read in one pass
+        (their messages share the chunks of the point clouds, so each pass decompresses the
+        whole log: a second of a 600 MB log), and each is kept until it is asked for."""
+        if self._side is None or topic not in self._side:
+            topics = {t for t in (self.imu_topic, self.gt_topic, topic) if t is not None}
+            side: dict[str, list[Any]] = {t: [] for t in topics}
+            bad = {t: _Skips() for t in topics}
+            for name, decode in self._unordered(topics):
+                try:
+                    side[name].append(decode())
+                except McapError:
+                    raise
+                except _DECODE_ERRORS as e:
+                    bad[topic].add("corrupted", e)
+            for t in topics:
+                bad[t].report(self.path, t, "messages")
+            self._side = side
+        return self._side.pop(topic)
 
     def raw_messages(self, topic: str, limit: int | None = None) -> Iterator[Any]:
         """Decoded messages of a topic (for info), skipping ones that do not decode."""
@@ -584,15 +656,13 @@ class McapReader:
         """All IMU samples of the IMU topic, sorted by stamp, or None when the log has none."""
         if self.imu_topic is None:
             return None
-        bad = _Skips()
         rows, quats, frame = [], [], "imu"
-        for msg in self._decoded(self.imu_topic, bad):
+        for msg in self._side_messages(self.imu_topic):
             w, a, q = msg.angular_velocity, msg.linear_acceleration, msg.orientation
             rows.append((header_stamp_ns(msg), w.x, w.y, w.z, a.x, a.y, a.z))
             has_q = msg.orientation_covariance[0] != -1.0
             quats.append((q.x, q.y, q.z, q.w) if has_q else (np.nan,) * 4)
             frame = msg.header.frame_id or frame
-        bad.report(self.path, self.imu_topic, "messages")
         if not rows:
             return None
         stamps = np.array([r[0] for r in rows], dtype=np.int64)
@@ -611,9 +681,8 @@ class McapReader:
         """Reference poses (child frame -> world) of the GT topic, or None when absent."""
         if self.gt_topic is None:
             return None
-        bad = _Skips()
         stamps, T = [], []
-        for msg in self._decoded(self.gt_topic, bad):
+        for msg in self._side_messages(self.gt_topic):
             pose = msg.pose.pose if hasattr(msg, "child_frame_id") else msg.pose
             p, q = pose.position, pose.orientation
             Tk = np.eye(4)
@@ -621,7 +690,6 @@ class McapReader:
             Tk[:3, 3] = (p.x, p.y, p.z)
             stamps.append(header_stamp_ns(msg))
             T.append(Tk)
-        bad.report(self.path, self.gt_topic, "messages")
         if not stamps:
             return None
         s = np.array(stamps, dtype=np.int64)
