@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import logging
 from collections.abc import Iterable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,27 +101,31 @@ def build_local_maps(
     of path each, by the poses (K, 4, 4) of the odometry."""
     s = path_lengths(poses)
     maps: list[LocalMap] = []
-    parts: list[np.ndarray] = []
+    parts: list[Future] = []
     first = last = None
 
+    def moved(xyz: np.ndarray, T: np.ndarray) -> np.ndarray:
+        return thinned(np.asarray(xyz, np.float64) @ T[:3, :3].T + T[:3, 3], voxel_m)
+
     def finish() -> None:
-        xyz = thinned(np.concatenate(parts), voxel_m)
+        xyz = thinned(np.concatenate([p.result() for p in parts]), voxel_m)
         q = np.clip(np.round(xyz / QUANTUM_M), -32767, 32767).astype(np.int16)
         maps.append(LocalMap(len(maps), first, last, q))
 
-    for k, xyz, _ in sweeps:
-        if k >= len(poses):
-            break
-        if first is None:
-            first, to_map = k, inv_pose(poses[k])
-        T = to_map @ poses[k]
-        parts.append(thinned(np.asarray(xyz, np.float64) @ T[:3, :3].T + T[:3, 3], voxel_m))
-        last = k
-        if s[k] - s[first] >= distance_m:
-            finish()
-            parts, first = [], None
-    if parts:
-        finish()  # the tail: even one sweep sees a place up to its range
+    # Two threads move and thin the sweeps (numpy lets go of the GIL in its sorts and products)
+    with ThreadPoolExecutor(2, thread_name_prefix="cnnslam-loops") as pool:
+        for k, xyz, _ in sweeps:
+            if k >= len(poses):
+                break
+            if first is None:
+                first, to_map = k, inv_pose(poses[k])
+            parts.append(pool.submit(moved, xyz, to_map @ poses[k]))
+            last = k
+            if s[k] - s[first] >= distance_m:
+                finish()
+                parts, first = [], None
+        if parts:
+            finish()  # the tail: even one sweep sees a place up to its range
     return maps
 
 

@@ -210,6 +210,14 @@ class VoxelMap:
         self, xyz_sensor: np.ndarray, intensity: np.ndarray | None, T_world_sensor: np.ndarray
     ) -> None:
         """Range-gate a scan in the sensor frame, move it into the world and queue its voxels."""
+        self.add_voxels(*self.voxelise(xyz_sensor, intensity, T_world_sensor))
+
+    def voxelise(
+        self, xyz_sensor: np.ndarray, intensity: np.ndarray | None, T_world_sensor: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A scan range-gated, moved into the world and cut to its first point per voxel: (keys,
+        xyz, intensity) for add_voxels. It touches no state of the map, so threads can prepare
+        scans side by side (numpy lets go of the GIL in its sorts and products)."""
         xyz_sensor = np.asarray(xyz_sensor, dtype=np.float32)
         r2 = np.einsum("ij,ij->i", xyz_sensor, xyz_sensor)
         keep = (r2 >= self.min_range_m**2) & (r2 <= self.max_range_m**2)
@@ -224,7 +232,11 @@ class VoxelMap:
             else np.asarray(intensity, np.float32)[keep]
         )
         keys, first = first_per_voxel(voxel_keys(xyz, self.voxel_size_m))
-        self._pending.append((keys, xyz[first].astype(np.float32), inten[first]))
+        return keys, xyz[first].astype(np.float32), inten[first]
+
+    def add_voxels(self, keys: np.ndarray, xyz: np.ndarray, intensity: np.ndarray) -> None:
+        """Queue a scan prepared by voxelise(), after the scans added before it."""
+        self._pending.append((keys, xyz, intensity))
         self._pending_points += len(keys)
         if self._pending_points >= max(MIN_FLUSH_POINTS, len(self._keys) // 4):
             self._flush()

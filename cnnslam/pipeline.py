@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import json
 import logging
@@ -11,6 +12,7 @@ import signal
 import threading
 import time
 from collections import defaultdict
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -172,6 +174,11 @@ class Mapper:
                 imu_topic=cfg.imu_topic,
                 gt_topic=cfg.gt_topic,
             )
+        # The registration's process starts while the IMU is read
+        self._registration = None
+        if self.config.odometry.registration:
+            self._registration = odometry.registration(self.config.registration, process=True)
+        with self.timer("read"):
             self.imu = self.reader.imu()
             self.gt = self.reader.ground_truth()
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -193,9 +200,7 @@ class Mapper:
                 cfg.model.rotation_checkpoint, cfg.model.rotation_classifiers, cfg.model.threads
             )
             self.rotations = odometry.RotationSource(imu, networks, warn=self._warn)
-            reg = None
-            if cfg.odometry.registration:
-                reg = odometry.registration(cfg.registration, process=True)
+            reg = self._registration
             self.ring_filler = RingFiller(cfg.input.sensor)
         if imu is None:
             self._warn("the log has no IMU topic: rotation comes from the rotation network")
@@ -291,9 +296,8 @@ class Mapper:
         return translation
 
     def _close_registration(self) -> None:
-        reg = getattr(getattr(self, "odometry", None), "registration", None)
-        if reg is not None and hasattr(reg, "close"):
-            reg.close()
+        if getattr(self, "_registration", None) is not None:
+            self._registration.close()
 
     @property
     def stamps_ns(self) -> list[int]:
@@ -359,12 +363,12 @@ class Mapper:
         if not self.config.output.write_map:  # kept for loop closure only
             self._store.close()
             return
-        self.voxel_map = voxel_map(self.config.mapping)
+        self.voxel_map = vm = voxel_map(self.config.mapping)
+        sweeps = ((xyz, i, self.poses[k]) for k, xyz, i in self._store if k < len(self.poses))
         try:
-            with self.timer("map"):
-                for k, xyz, intensity in self._store:
-                    if k < len(self.poses):
-                        self.voxel_map.add_scan(xyz, intensity, self.poses[k])
+            with self.timer("map"), ThreadPoolExecutor(2, thread_name_prefix="cnnslam-map") as pool:
+                for voxels in _in_order(pool, lambda a: vm.voxelise(*a), sweeps):
+                    vm.add_voxels(*voxels)
         finally:
             self._store.close()
         self.summary.map_points = len(self.voxel_map)
@@ -441,6 +445,18 @@ class Mapper:
                 return
         log.warning(message)
         self.summary.warnings.append({"message": message, "count": 1})
+
+
+def _in_order(pool, fn, items, ahead: int = 4):
+    """fn over items on the pool's threads, the results in order, at most `ahead` items read
+    before their turn (pool.map would read them all first)."""
+    todo: collections.deque = collections.deque()
+    for item in items:
+        todo.append(pool.submit(fn, item))
+        if len(todo) > ahead:
+            yield todo.popleft().result()
+    while todo:
+        yield todo.popleft().result()
 
 
 def _painter():
