@@ -45,6 +45,11 @@ def _samples_between(
             f"IMU covers [{stamp_ns[0] if len(stamp_ns) else 'none'}, "
             f"{stamp_ns[-1] if len(stamp_ns) else 'none'}] ns, asked for [{t0_ns}, {t1_ns}]"
         )
+    # The samples that bracket [t0, t1] give the same interpolation as all of them, in
+    # O(log M) instead of O(M) a call (45k samples on a 4541-scan log)
+    lo = max(int(np.searchsorted(stamp_ns, t0_ns, "right")) - 1, 0)
+    hi = int(np.searchsorted(stamp_ns, t1_ns, "left")) + 1
+    stamp_ns, data = stamp_ns[lo:hi], data[lo:hi]
     inside = (stamp_ns > t0_ns) & (stamp_ns < t1_ns)
     t = np.concatenate([[t0_ns], stamp_ns[inside], [t1_ns]]).astype(np.int64)
     ts = (t - t0_ns) * NS
@@ -157,11 +162,10 @@ def find_gaps(imu: ImuSamples, t0_ns: int, t1_ns: int, max_gap_s: float = 0.05) 
     """True when [t0, t1] has a hole longer than max_gap_s, the ends of the stream included."""
     if len(imu) == 0:
         return True
-    inside = imu.stamp_ns[(imu.stamp_ns >= t0_ns) & (imu.stamp_ns <= t1_ns)]
-    before = imu.stamp_ns[imu.stamp_ns < t0_ns]
-    after = imu.stamp_ns[imu.stamp_ns > t1_ns]
+    s = imu.stamp_ns  # sorted
+    lo, hi = np.searchsorted(s, t0_ns, "left"), np.searchsorted(s, t1_ns, "right")
     # The samples just outside the interval count: they bracket its ends for interpolation.
-    edges = np.concatenate([before[-1:], inside, after[:1]]).astype(np.int64)
+    edges = np.asarray(s[max(lo - 1, 0) : hi + 1], dtype=np.int64)
     if len(edges) < 2 or edges[0] > t0_ns or edges[-1] < t1_ns:
         return True
     return bool(np.diff(edges).max() * NS > max_gap_s)
