@@ -168,9 +168,10 @@ def bench_memory(args) -> None:
     )
     opt = summary.stage_s.get("optimize", float("nan"))
     print(f"batch optimisation of {summary.scans} poses: {opt:.2f} s (target < 2 s)")
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     print(
         f"RSS before the run {base:.0f} MiB; peak (ru_maxrss) {peak_rss_mib():.0f} MiB "
-        "(target < 3072 MiB)"
+        f"(target < 3072 MiB), its largest worker process (registration, top view) {child:.0f} MiB"
     )
 
 
