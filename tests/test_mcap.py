@@ -367,3 +367,26 @@ def test_imu_and_ground_truth_read_in_one_pass_over_many_chunks(tmp_path):
     path.write_bytes(bytes(data))
     with pytest.raises(McapError, match="many.mcap: damaged data after"):
         McapReader(path).imu()
+
+
+def test_a_corrupted_imu_message_is_counted_under_its_own_topic(tmp_path, caplog):
+    """The one pass reads IMU and ground truth together: a message that does not decode is
+    reported under the topic it came from, whichever of the two was asked for first."""
+    path = tmp_path / "bad_imu.mcap"
+    with McapWriter(path) as w:
+        w.write_scan(make_scans(1)[0])
+        w.write_imu(T0 + np.arange(5), np.zeros((5, 3)), np.zeros((5, 3)))
+        w.write_pose(T0 + np.arange(3), poses(3))
+        w._writer._writer.add_message(
+            channel_id=w._writer._channel_ids["/imu/data"],
+            log_time=T0 + 10,
+            publish_time=T0 + 10,
+            data=b"\x00\x01\x00\x00\x07",
+            sequence=0,
+        )
+    r = McapReader(path)
+    with caplog.at_level(logging.WARNING):
+        assert len(r.ground_truth().T) == 3
+    assert "/imu/data: skipped 1 corrupted messages" in caplog.text
+    assert "/ground_truth: skipped" not in caplog.text
+    assert len(r.imu()) == 5

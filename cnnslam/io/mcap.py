@@ -562,23 +562,16 @@ class McapReader:
     def __len__(self) -> int:
         return self.num_scans
 
-    def messages(self, topic: str | set[str]) -> Iterator[tuple[int, Any]]:
-        """(log time, decoded message) of one topic (or several) over all files, merged in
-        log-time order."""
-        topics = {topic} if isinstance(topic, str) else set(topic)
-        for t, _, decode in self._messages(topics):
-            yield t, decode
+    def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
+        """(log time, decoded message) of one topic over all files, merged in log-time order."""
 
-    def _messages(self, topics: set[str]) -> Iterator[tuple[int, str, Callable[[], Any]]]:
-        def one(k: int, f: _File) -> Iterator[tuple[int, int, int, str, Callable[[], Any]]]:
-            for n, (schema, channel, msg) in enumerate(f.messages(topics)):
-                decode = lambda s=schema, c=channel, m=msg: f.decode(s, c, m)  # noqa: E731
-                yield msg.log_time, k, n, channel.topic, decode
+        def one(k: int, f: _File) -> Iterator[tuple[int, int, int, Callable[[], Any]]]:
+            for n, (schema, channel, msg) in enumerate(f.messages({topic})):
+                yield msg.log_time, k, n, lambda s=schema, c=channel, m=msg: f.decode(s, c, m)
 
         # Files of a split log are merged by log time, so overlapping splits stay ordered.
-        merged = heapq.merge(*(one(k, f) for k, f in enumerate(self._files)))
-        for t, _, _, topic, decode in merged:
-            yield t, topic, decode
+        for t, _, _, decode in heapq.merge(*(one(k, f) for k, f in enumerate(self._files))):
+            yield t, decode
 
     def _unordered(self, topics: set[str]) -> Iterator[tuple[str, Callable[[], Any]]]:
         for f in self._files:
@@ -608,7 +601,7 @@ class McapReader:
                 except McapError:
                     raise
                 except _DECODE_ERRORS as e:
-                    bad[topic].add("corrupted", e)
+                    bad[name].add("corrupted", e)
             for t in topics:
                 bad[t].report(self.path, t, "messages")
             self._side = side
