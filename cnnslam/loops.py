@@ -37,6 +37,7 @@ CSV_COLUMNS = (
 )  # fmt: skip
 ACCEPTED = "accepted"
 QUANTUM_M = 0.005  # local maps are kept as int16 multiples of 5 mm (+-163 m around their frame)
+RECENT_MAPS = 3  # MapClosures never proposes the maps just before the query (its own rule)
 
 
 @dataclass
@@ -83,6 +84,18 @@ def path_lengths(poses: np.ndarray) -> np.ndarray:
     """Distance driven (m) from the first pose to each pose."""
     steps = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1)
     return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def local_map_count(poses: np.ndarray, distance_m: float) -> int:
+    """How many local maps build_local_maps cuts a drive of these poses into (at most)."""
+    s = path_lengths(poses)
+    count, first = 0, None
+    for k in range(len(poses)):
+        if first is None:
+            first = k
+        if s[k] - s[first] >= distance_m:
+            count, first = count + 1, None
+    return count + (first is not None)
 
 
 def thinned(xyz: np.ndarray, voxel_m: float) -> np.ndarray:
@@ -189,6 +202,10 @@ class LoopCloser:
     def close(self, sweeps: Iterable, poses: np.ndarray) -> list[Loop]:
         """Every candidate among the local maps of the sweeps, with its verdict; poses are the
         odometry's (K, 4, 4), the sweeps (scan index, xyz, intensity) in the sensor frame."""
+        if local_map_count(poses, self.local_map_distance_m) <= RECENT_MAPS + 1:
+            # too short a drive for any map to have one older than the recent ones
+            log.info("loops: the drive is too short to come back to a place")
+            return []
         from map_closures.config import MapClosuresConfig
         from map_closures.map_closures import MapClosures
 
@@ -197,7 +214,7 @@ class LoopCloser:
         s = path_lengths(poses)
         loops: list[Loop] = []
         for query in maps:
-            # The database holds every earlier map; it never proposes the three before the query.
+            # The database holds every earlier map; it never proposes the RECENT_MAPS before it.
             found = detector.get_closures(query.index, query.xyz)
             found = [c for c in found if c.number_of_inliers >= self.min_descriptor_inliers]
             found.sort(key=lambda c: -c.number_of_inliers)

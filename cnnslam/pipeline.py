@@ -26,6 +26,7 @@ from cnnslam.io.registry import open_log
 from cnnslam.io.trajectory import write_kitti_poses, write_tum
 from cnnslam.lidar.rings import RingFiller
 from cnnslam.mapping import ScanStore, deskew, thin_indices, thin_scan, voxel_map
+from cnnslam.topview import TOP_VIEW_FILE
 
 log = logging.getLogger(__name__)
 
@@ -145,9 +146,6 @@ class Mapper:
         with _deferred_interrupt(self), contextlib.ExitStack() as stack:
             stack.callback(self._close_registration)
             self._open_log()
-            if self.config.output.write_picture:  # its process starts while the odometry runs
-                self._painter = _painter()
-                stack.callback(self._painter.close)
             self._build_odometry()
             self._run_odometry()
             self._close_loops()
@@ -384,17 +382,10 @@ class Mapper:
 
     def _write_results(self) -> None:
         out = self.out_dir
-        with self.timer("write"):
-            if self.config.output.write_picture:
-                # drawn by the painter's process while the rest is written
-                from cnnslam.visualization import height_image
-
-                xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
-                height = height_image(xyz) if xyz is not None and len(xyz) else None
-                gt = getattr(self, "gt_poses", None)
-                loops = getattr(self, "loop_edges", None)
-                path = str(out / "map_topview.png")
-                self._painter.post("paint", path, self.poses, height, gt, loops)
+        with self.timer("write"), ThreadPoolExecutor(1, thread_name_prefix="cnnslam-png") as pool:
+            picture = None
+            if self.config.output.write_picture:  # drawn beside the writing of the rest
+                picture = pool.submit(self._write_top_view, out / TOP_VIEW_FILE)
             write_kitti_poses(out / "poses_kitti.txt", self.poses)
             write_tum(out / "poses_tum.txt", np.asarray(self.stamps_ns), self.poses)
             with atomic_write(out / "config.yaml") as f:
@@ -406,8 +397,15 @@ class Mapper:
                 color = self.config.mapping.color
                 values = intensity if color == "intensity" else xyz[:, 2]
                 write_ply(out / "map.ply", xyz, intensity=intensity, rgb=colorize(values, color))
-            if self.config.output.write_picture:
-                self._painter.close()  # the top view written (or its error raised)
+            if picture is not None:
+                picture.result()  # written, or its error raised
+
+    def _write_top_view(self, path: Path) -> None:
+        from cnnslam.topview import top_view  # Pillow loads on first need
+
+        xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
+        gt = getattr(self, "gt_poses", None)
+        top_view(path, self.poses, xyz, gt, getattr(self, "loop_edges", None))
 
     def _write_summary(self) -> None:
         """summary.json last: its presence says the run finished (all the rest is in place)."""
@@ -457,19 +455,6 @@ def _in_order(pool, fn, items, ahead: int = 4):
             yield todo.popleft().result()
     while todo:
         yield todo.popleft().result()
-
-
-def _painter():
-    """The top view's painter: a worker process (TopViewPainter), or the same in this process
-    where none can be started."""
-    from cnnslam.visualization import TopViewPainter
-    from cnnslam.worker import InProcess, ProcessWorker
-
-    try:
-        return ProcessWorker("cnnslam.visualization:TopViewPainter", {}, "top view")
-    except OSError as e:
-        log.debug("no worker process for the top view (%s): drawn in this one", e)
-        return InProcess(TopViewPainter())
 
 
 def _thinning(cfg: Config, keep: bool) -> tuple[float, float, float] | None:

@@ -1,128 +1,19 @@
 # SPDX-License-Identifier: MIT
-"""Pictures of a mapping run: the top view PNG (matplotlib) and the interactive viewer (Open3D),
-both imported lazily so the core never needs them."""
+"""The interactive viewer of a mapping run (Open3D, imported lazily so the core never needs it);
+the top view PNG is drawn by cnnslam.topview."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cnnslam.errors import DisplayError, InputError
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
+from cnnslam.topview import TOP_VIEW_FILE
 
 MAP_FILE = "map.ply"
 POSES_FILE = "poses_kitti.txt"
-TOP_VIEW_FILE = "map_topview.png"
-TOP_VIEW_CELLS = 1200  # cells along the longer side of the map image
-HEIGHT_LABEL = "height z [m], highest point per cell (frame of the first scan)"
-
-
-def height_image(map_xyz: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float, float]]:
-    """The map as an image of the highest point per cell, and its extent (x0, x1, y0, y1) in m:
-    as clear as a scatter of every point, and milliseconds instead of seconds for millions."""
-    xy = map_xyz[:, :2].astype(np.float64)
-    lo_xy, hi_xy = xy.min(axis=0), xy.max(axis=0)
-    cell = max(float((hi_xy - lo_xy).max()) / TOP_VIEW_CELLS, 0.05)
-    ij = ((xy - lo_xy) / cell).astype(np.int64)
-    shape = (int(ij[:, 1].max()) + 1, int(ij[:, 0].max()) + 1)
-    flat = ij[:, 1] * shape[1] + ij[:, 0]
-    top = np.full(shape[0] * shape[1], -np.inf)
-    np.maximum.at(top, flat, map_xyz[:, 2].astype(np.float64))
-    top = np.where(np.isfinite(top), top, np.nan).reshape(shape)
-    extent = (lo_xy[0], lo_xy[0] + shape[1] * cell, lo_xy[1], lo_xy[1] + shape[0] * cell)
-    return top, extent
-
-
-def top_view_figure(
-    poses: np.ndarray,
-    map_xyz: np.ndarray | None = None,
-    gt_poses: np.ndarray | None = None,
-    loops: list[tuple[int, int]] | None = None,
-    height: tuple[np.ndarray, tuple[float, float, float, float]] | None = None,
-) -> Figure:
-    """A top view (x-y) of the map coloured by height, with its colour bar, the trajectory and
-    the ground truth drawn over it, and the accepted loops (pairs of scan indices) as lines
-    between the two poses they join. height: the map's height image (height_image), in place
-    of its points."""
-    import matplotlib.patheffects as pe
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    # A bare Figure on the Agg canvas: no pyplot, so no global backend state is touched.
-    fig = Figure(figsize=(9, 9), dpi=110)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    if height is None and map_xyz is not None and len(map_xyz):
-        height = height_image(map_xyz)
-    if height is not None:
-        top, extent = height
-        lo, hi = np.nanpercentile(top, [2, 98])
-        image = ax.imshow(
-            top, origin="lower", extent=extent, cmap="viridis", vmin=lo, vmax=hi,
-            interpolation="nearest",
-        )  # fmt: skip
-        fig.colorbar(image, ax=ax, shrink=0.8, label=HEIGHT_LABEL)
-    # The estimate solid below, the ground truth dashed above it with a white halo: where the
-    # two agree the estimate shows through the dashes, and neither hides the other.
-    ax.plot(poses[:, 0, 3], poses[:, 1, 3], "-", color="tab:red", lw=2.0, label="cnnslam", zorder=3)
-    if gt_poses is not None:
-        ax.plot(
-            gt_poses[:, 0, 3], gt_poses[:, 1, 3], "--", color="black", lw=1.4, zorder=4,
-            dashes=(4, 3), label="ground truth",
-            path_effects=[pe.Stroke(linewidth=3.0, foreground="white"), pe.Normal()],
-        )  # fmt: skip
-    for n, (i, j) in enumerate(loops or ()):
-        xy = poses[[i, j], :2, 3]
-        ax.plot(
-            xy[:, 0], xy[:, 1], "-o", color="tab:orange", lw=1.6, ms=4, zorder=6,
-            label="loop closure" if n == 0 else None,
-        )  # fmt: skip
-    ax.plot(poses[0, 0, 3], poses[0, 1, 3], "o", color="tab:green", ms=7, label="start", zorder=5)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"map and trajectory, top view ({len(poses)} scans)")
-    ax.legend(loc="best", framealpha=0.9)
-    ax.grid(True, lw=0.3)
-    return fig
-
-
-def top_view(
-    path: str | Path,
-    poses: np.ndarray,
-    map_xyz: np.ndarray | None = None,
-    gt_poses: np.ndarray | None = None,
-    loops: list[tuple[int, int]] | None = None,
-    height: tuple[np.ndarray, tuple[float, float, float, float]] | None = None,
-) -> None:
-    """Write the top view (top_view_figure) as a PNG, atomically."""
-    path = Path(path)
-    fig = top_view_figure(poses, map_xyz, gt_poses, loops, height)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
-    fig.savefig(tmp, bbox_inches="tight")
-    os.replace(tmp, path)
-
-
-class TopViewPainter:
-    """top_view in a worker process (cnnslam.worker) that loads matplotlib and its fonts while
-    the odometry runs, and draws while the mapper writes the rest: a third of a second of
-    import and first drawing, which a short log would otherwise wait for at its end."""
-
-    def __init__(self) -> None:
-        import io
-
-        fig = top_view_figure(
-            np.tile(np.eye(4), (2, 1, 1)), height=(np.zeros((2, 2)), (0, 1, 0, 1))
-        )
-        fig.savefig(io.BytesIO(), format="png", bbox_inches="tight")
-
-    def paint(self, path: str, poses: np.ndarray, height, gt_poses, loops) -> None:
-        top_view(path, poses, None, gt_poses, loops, height)
 
 
 def _no_display() -> str | None:

@@ -107,23 +107,6 @@ class ProcessWorker:
             proc.kill()
 
 
-class InProcess:
-    """ProcessWorker's methods on an object in this process (where no worker can start)."""
-
-    def __init__(self, obj) -> None:
-        self.obj = obj
-
-    def post(self, method: str, *args, after: tuple[str, ...] = ()) -> None:
-        self.call(method, *args, after=after)
-
-    def call(self, method: str, *args, after: tuple[str, ...] = ()):
-        value = getattr(self.obj, method)(*args)
-        return (value, *(getattr(self.obj, a) for a in after)) if after else value
-
-    def close(self) -> None:
-        pass
-
-
 def serve(fd: int) -> None:
     """The child's loop: requests in, answers out, until closed or the parent is gone."""
     # Ctrl-C reaches the whole process group: the parent decides what it means (the mapper

@@ -161,26 +161,61 @@ def test_view_without_a_display_names_the_top_view(tmp_path):
     assert "no display" in line and str(out / "map_topview.png") in line
 
 
-def test_top_view_has_a_colour_bar_and_shows_the_ground_truth(tmp_path):
-    from cnnslam.visualization import HEIGHT_LABEL, top_view, top_view_figure
+def test_top_view_colours_the_map_by_height_and_draws_both_paths(tmp_path):
+    """A map whose left half is 0 m high and right half 3 m: dark violet left, yellow right,
+    as its colour bar goes; the estimate solid red, the ground truth dashed black beside it."""
+    from cnnslam.topview import (
+        ESTIMATE_RGB,
+        MARGIN_PX,
+        picture_frame,
+        top_view,
+        top_view_image,
+        viridis,
+    )  # fmt: skip
 
     t = np.linspace(0.0, 1.0, 50)
     gt = np.tile(np.eye(4), (50, 1, 1))
-    gt[:, 0, 3], gt[:, 1, 3] = 40 * t, 10 * np.sin(3 * t)
+    gt[:, 0, 3], gt[:, 1, 3] = 40 * t, 5.0
     est = gt.copy()
-    est[:, 1, 3] += t
-    xyz = np.random.default_rng(0).uniform([0, -10, -2], [40, 10, 3], (5000, 3))
-    fig = top_view_figure(est, xyz, gt)
-    ax, cbar = fig.axes  # the map and its colour bar
-    assert cbar.get_ylabel() == HEIGHT_LABEL and "[m]" in HEIGHT_LABEL
-    lines = {line.get_label(): line for line in ax.get_lines()}
-    truth, estimate = lines["ground truth"], lines["cnnslam"]
-    assert truth.get_zorder() > estimate.get_zorder()  # drawn over it ...
-    assert truth.get_linestyle() == "--" and truth.get_color() != estimate.get_color()  # ... dashed
-    legend = [x.get_text() for x in ax.get_legend().get_texts()]
-    assert "ground truth" in legend and "cnnslam" in legend
+    est[:, 1, 3] -= 4 * t  # 4 m apart at the end
+    gx, gy = np.meshgrid(np.arange(0, 40, 0.03), np.arange(-10, 10, 0.03))  # a dense map
+    xyz = np.column_stack([gx.ravel(), gy.ravel(), np.where(gx.ravel() > 20, 3.0, 0.0)])
+    pic = np.asarray(top_view_image(est, xyz, gt)).astype(int)
+    frame = picture_frame(est, gt, xyz)
+    assert pic.shape[:2] == (MARGIN_PX[1] + frame.h + MARGIN_PX[3], 1000)
+
+    def at(x, y):
+        c, r = frame.px(np.array([[x, y]]))[0] + MARGIN_PX[:2]
+        return pic[int(r), int(c)]
+
+    def near(rgb, ref, tol=40):
+        return np.abs(np.asarray(rgb) - ref).max() <= tol
+
+    low, high = viridis(np.array([0.0, 1.0]))
+    assert near(at(8, -6), low) and near(at(32, -6), high)
+    ends = est[40:45, :2, 3]  # away from the start's dot
+    assert all(near(at(x, y), ESTIMATE_RGB) for x, y in ends)
+    along = np.array([at(x, 5.0) for x in np.linspace(22, 38, 160)])
+    black = np.abs(along).max(axis=1) < 60
+    assert 0.3 < black.mean() < 0.8  # dashes and gaps
+    bar_x = MARGIN_PX[0] + frame.w + 22 + 8
+    bar = pic[MARGIN_PX[1] : MARGIN_PX[1] + frame.h, bar_x]
+    coloured = bar[np.abs(bar - 255).max(axis=1) > 30]
+    assert near(coloured[2], high) and near(coloured[-3], low)  # high at the top
     top_view(tmp_path / "tv.png", est, xyz, gt)
     assert (tmp_path / "tv.png").read_bytes()[:4] == b"\x89PNG"
+    assert [p.name for p in tmp_path.iterdir()] == ["tv.png"]  # written atomically
+
+
+def test_the_top_view_scale_is_viridis():
+    import matplotlib
+
+    from cnnslam.topview import viridis
+
+    v = np.linspace(0.0, 1.0, 256)
+    ref = matplotlib.colormaps["viridis"](v)[:, :3] * 255
+    assert np.abs(viridis(v).astype(float) - ref).max() <= 6.5
+    assert (viridis(np.array([-1.0, np.nan, 2.0])) == viridis(np.array([0.0, 0.0, 1.0]))).all()
 
 
 def test_the_readme_eval_example_says_its_note_once(tmp_path):

@@ -22,6 +22,7 @@ from cnnslam.loops import (
     LoopCloser,
     build_local_maps,
     correction,
+    local_map_count,
 )
 from cnnslam.pipeline import Mapper
 from cnnslam.simulation import simulate_log
@@ -349,6 +350,50 @@ def test_local_maps_cut_the_path_and_sit_in_their_first_scan():
     ]  # fmt: skip
     for m in maps:
         np.testing.assert_allclose(m.xyz, wall - [m.first, 0.0, 0.0], atol=0.005)
+
+
+def test_the_count_of_local_maps_is_known_from_the_poses_alone():
+    for n in (1, 2, 20, 21, 22, 80, 101, 150):
+        poses = np.stack([make_pose(t=[float(k), 0.0, 0.0]) for k in range(n)])
+        sweeps = ((k, np.zeros((1, 3)), None) for k in range(n))
+        assert local_map_count(poses, 20.0) == len(build_local_maps(sweeps, poses, 20.0, 0.5))
+
+
+def test_map_closures_never_proposes_the_three_maps_before_the_query():
+    """The rule that lets a drive of at most four local maps skip the search (LoopCloser.close):
+    one place seen five times is first proposed to the fifth map, against the first."""
+    from map_closures.config import MapClosuresConfig
+    from map_closures.map_closures import MapClosures
+
+    rng = np.random.default_rng(0)
+    ground = rng.uniform([-40, -40, -1.7], [40, 40, -1.6], (20000, 3))
+    boxes = []
+    for _ in range(60):
+        c, half = rng.uniform(-35, 35, 2), rng.uniform(1, 4, 2)
+        lo, hi = [*(c - half), -1.6], [*(c + half), 3.0]
+        boxes.append(rng.uniform(lo, hi, (800, 3)))
+    place = np.concatenate([ground, *boxes])
+    detector = MapClosures(MapClosuresConfig())
+    found = [[c.source_id for c in detector.get_closures(q, place)] for q in range(6)]
+    assert found == [[], [], [], [], [0], [0, 1]]
+
+
+def test_a_drive_too_short_to_return_skips_the_search(monkeypatch):
+    """Four local maps of path: no local maps built, no candidates."""
+
+    def never(*args):
+        raise AssertionError("local maps built for a drive that cannot return")
+
+    monkeypatch.setattr("cnnslam.loops.build_local_maps", never)
+    poses = np.stack([make_pose(t=[float(k), 0.0, 0.0]) for k in range(80)])  # 79 m: 4 maps
+    assert local_map_count(poses, 20.0) == 4
+    cfg = load_config(None).loops
+    from cnnslam.loops import loop_closer
+
+    assert loop_closer(cfg).close(iter(()), poses) == []
+    longer = np.stack([make_pose(t=[float(k), 0.0, 0.0]) for k in range(90)])  # 5 maps
+    with pytest.raises(AssertionError, match="cannot return"):
+        loop_closer(cfg).close(iter(()), longer)
 
 
 def test_incremental_mode_closes_the_loop_too(square, tmp_path, monkeypatch):
