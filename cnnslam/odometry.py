@@ -148,6 +148,7 @@ class Odometry:
         self._g_world = np.array([0.0, 0.0, -1.0])
         self._rest = False  # at rest since the start of the log
         self._first_points: Scan | None = None  # scan 0, until the first step can de-skew it
+        self._ahead: tuple[int, _Prediction] | None = None  # the next scan's, prepare_next()
         if self.translation is not None:
             self._recent.encoder = self.translation.encoder()
 
@@ -161,14 +162,21 @@ class Odometry:
             return self._first(points)
         dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
         gap = self._gap(dt_s)
+        ahead, self._ahead = self._ahead, None
         # Predict: IMU rotation and constant velocity; the networks where the registration
         # cannot fix the step (CNN-t, Sec. III-B), on every step without registration
-        pred = self._predict(scan.stamp_ns, dt_s, gap, ask=self.registration is None)
+        if ahead is not None and ahead[0] == scan.stamp_ns:
+            pred = ahead[1]  # made by prepare_next, the scan's sweep prepared with it
+        else:
+            pred = self._predict(scan.stamp_ns, dt_s, gap, ask=self.registration is None)
         # Register: the sweep de-skewed by the prediction, against the local map
         registered = None
         if self.registration is not None:
             with self.timer("register"):
-                weak = self.registration.prepare(self._deskewed(points, pred.T, dt_s))
+                if ahead is not None and ahead[0] == scan.stamp_ns:
+                    weak = self.registration.prepared()
+                else:
+                    weak = self.registration.prepare(self._deskewed(points, pred.T, dt_s))
             # A scan with too few points is neither registered nor read by the CNN-t (its
             # range image is as empty): the IMU and constant velocity carry the step
             sparse = bool(self.registration.sparse)
@@ -240,6 +248,19 @@ class Odometry:
         self.pose, self._motion, self._last_dt_s = T, motion, dt_s
         self.stamps_ns.append(scan.stamp_ns)
         return Step(i, T, motion, source, registered is not None)
+
+    def prepare_next(self, scan: Scan, points: Scan | None = None) -> None:
+        """Hand the next scan's sweep to the registration now, de-skewed by the prediction its
+        step will make (IMU rotation, constant velocity: nothing of it is left to this step),
+        so that a registration process preprocesses it while the graph takes this step."""
+        if self.registration is None or len(self.stamps_ns) < 2:
+            return  # the first steps de-skew with what they learn themselves
+        points = scan if points is None else points
+        dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
+        pred = self._predict(scan.stamp_ns, dt_s, self._gap(dt_s), ask=False)
+        with self.timer("register"):
+            self.registration.post_prepare(self._deskewed(points, pred.T, dt_s))
+        self._ahead = (scan.stamp_ns, pred)
 
     # -- the parts of a step -------------------------------------------------------------------
 

@@ -237,12 +237,18 @@ class Mapper:
         self._store = keeper.store if keeper else None
         thinning = _thinning(self.config, keep)
         try:
-            for scan, points in self._timed_iter(self._scans(thinning), "read"):
+            scans = self._timed_iter(self._scans(thinning), "read")
+            following = next(scans, None)
+            while following is not None:
+                scan, points = following
                 if self._stop_requested:
                     raise KeyboardInterrupt
                 if len(self.odometry.stamps_ns) == 0 and self.config.model.checkpoint:
                     self._translation.get()  # a model the user named: checked at once
                 step = self.odometry.step(scan, points)
+                following = next(scans, None)
+                if following is not None:  # its registration preprocesses beside the graph's
+                    self.odometry.prepare_next(*following)
                 if self.config.graph.mode == "incremental":
                     with self.timer("graph"):
                         self.graph.update()

@@ -76,6 +76,7 @@ class Registration:
         self._empty = True
         self._cloud = None  # the last preprocessed scan, inserted by update()
         self._weak = np.zeros((3, 0))  # its open translation directions
+        self._prepared = 0  # what the prepare() of post_prepare() returned
         self.last_rejection: str | None = None
         self._sizes: list[int] = []  # the points of the last scans prepared, this one last
         self.sparse = ""  # why the prepared scan holds too few points to register, if it does
@@ -127,6 +128,15 @@ class Registration:
         self.sparse = f"{n}, the recent scans {usual}" if n < self.min_point_share * usual else ""
         self._weak = weak_directions(self._cloud.normals()[:, :3], self.degeneracy_ratio)
         return self._weak.shape[1]
+
+    def post_prepare(self, xyz: np.ndarray) -> None:
+        """prepare(xyz), its answer kept for prepared(): in a worker process (RegistrationProcess)
+        it runs while the caller goes on."""
+        self._prepared = self.prepare(xyz)
+
+    def prepared(self) -> int:
+        """What the prepare() of post_prepare() returned."""
+        return self._prepared
 
     def align(self, guess: np.ndarray) -> Registered | None:
         """The pose of the prepared scan in the map, started from guess; None when the map is
@@ -213,7 +223,8 @@ class RegistrationProcess:
     """A Registration run in a worker process (cnnslam.worker), with the same methods: small_gicp
     holds the GIL for the whole of each call (8 ms a scan of a 64-beam sweep), which in the
     mapper's own process would stop the reader decoding the next scan and the map keeper
-    storing the last. update() and restart() are sent without waiting for them."""
+    storing the last. update(), restart() and post_prepare() are sent without waiting for
+    them."""
 
     def __init__(self, **kwargs) -> None:
         from cnnslam.worker import ProcessWorker
@@ -231,6 +242,13 @@ class RegistrationProcess:
 
     def prepare(self, xyz: np.ndarray) -> int:
         weak, self.sparse = self._worker.call("prepare", np.asarray(xyz), after=("sparse",))
+        return weak
+
+    def post_prepare(self, xyz: np.ndarray) -> None:
+        self._worker.post("prepare", np.asarray(xyz), after=("sparse",))
+
+    def prepared(self) -> int:
+        weak, self.sparse = self._worker.wait()
         return weak
 
     def align(self, guess: np.ndarray) -> Registered | None:

@@ -28,8 +28,8 @@ class WorkerError(RuntimeError):
 
 class ProcessWorker:
     """factory ('module:name') called with kwargs in a child process; call() and post() run its
-    methods there. post() does not wait: the answer of the next call() waits for it and
-    carries any error it raised."""
+    methods there. post() does not wait: the next call() or wait() waits for it and carries
+    any error it raised; wait() returns the answer of the last request posted."""
 
     def __init__(self, factory: str, kwargs: dict, name: str) -> None:
         self.name = name
@@ -63,6 +63,11 @@ class ProcessWorker:
     def call(self, method: str, *args, after: tuple[str, ...] = ()):
         """The method's value, and the attributes named in after as they are once it returns."""
         self.post(method, *args, after=after)
+        return self.wait()
+
+    def wait(self):
+        """The answer of the last request sent, once every one before it is done (the first
+        error among them raised instead)."""
         answer = None
         while self._pending:
             try:

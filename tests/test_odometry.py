@@ -102,6 +102,56 @@ def test_the_cnn_is_asked_only_where_the_registration_cannot_fix_the_step():
     assert any("rejected" in w for w in warnings)
 
 
+class RecordingRegistration(FakeRegistration):
+    """FakeRegistration that keeps every sweep it was given, and can be given one ahead."""
+
+    def __init__(self, **kw) -> None:
+        super().__init__(**kw)
+        self.given: list[np.ndarray] = []
+
+    def prepare(self, xyz) -> int:
+        self.given.append(np.array(xyz))
+        return super().prepare(xyz)
+
+    def post_prepare(self, xyz) -> None:
+        self._ahead = self.prepare(xyz)
+
+    def prepared(self) -> int:
+        return self._ahead
+
+
+def test_a_sweep_prepared_ahead_is_the_one_its_step_would_prepare():
+    """prepare_next de-skews the next sweep by the prediction its step then uses: the same
+    sweeps reach the registration and the same poses come out as without it."""
+
+    def scans():
+        rng = np.random.default_rng(1)
+        for k in range(6):
+            xyz = rng.uniform(-20, 20, (300, 3)).astype(np.float32)
+            t = np.linspace(-0.1, 0.0, 300).astype(np.float32)  # a sweep ending at its stamp
+            ring = rng.integers(0, 4, 300)
+            yield Scan(int(0.1 * k * NS), xyz, np.zeros(300, np.float32), ring=ring, point_time=t)
+
+    runs = []
+    for ahead in (False, True):
+        rotations = RotationSource(imu=None, networks=None, warn=lambda w: None)
+        reg = RecordingRegistration(blind={3})
+        odo = Odometry(PoseGraph(), StepCnn(), rotations, registration=reg)
+        listed = list(scans())
+        poses = []
+        for k, scan in enumerate(listed):
+            poses.append(odo.step(scan).pose)
+            if ahead and k + 1 < len(listed):
+                odo.prepare_next(listed[k + 1])
+        runs.append((reg.given, np.stack(poses), odo.cnn_steps))
+    (given0, poses0, cnn0), (given1, poses1, cnn1) = runs
+    assert len(given0) == len(given1) == 6 and cnn0 == cnn1 == 1
+    assert not np.allclose(given0[3], list(scans())[3].xyz)  # de-skewed: moved points
+    for a, b in zip(given0, given1, strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(poses0, poses1)
+
+
 def test_a_start_at_rest_holds_the_pose_until_the_imu_feels_the_push():
     """The IMU stands still for 2 s, then pushes forward: a CNN-t reading 0.1 m of noise a
     step is not taken while at rest, and its 1 m steps are once the car moves."""

@@ -404,6 +404,13 @@ def test_registration_process_answers_as_the_registration_itself(street):
             reg.update(TRUTH)
         a, b = inline.register(scan, GUESS), remote.register(scan, GUESS)
         np.testing.assert_allclose(b.T, a.T, atol=1e-5)  # OpenMP sums: any order
+        for reg in (inline, remote):  # prepared ahead, behind the update: the same answers
+            reg.update(TRUTH)
+            reg.post_prepare(near)
+        assert inline.prepared() == remote.prepared() and inline.sparse == remote.sparse
+        assert remote.sparse  # the few points of `near` against the scans before
+        a, b = inline.align(GUESS), remote.align(GUESS)
+        assert a is None and b is None and inline.last_rejection == remote.last_rejection
     finally:
         remote.close()
     with pytest.raises(WorkerError, match="registration process was closed"):

@@ -96,8 +96,10 @@ def _points(msg: Any) -> np.ndarray:
 def _scaled_intensity(values: np.ndarray) -> np.ndarray:
     """Intensity on the KITTI 0..1 scale (see the module docstring)."""
     out = values.astype(np.float32)
-    finite = out[np.isfinite(out)]
-    top = float(finite.max()) if finite.size else 0.0
+    top = float(out.max()) if out.size else 0.0
+    if not np.isfinite(top):  # NaN or Inf among them (those points are dropped later)
+        finite = out[np.isfinite(out)]
+        top = float(finite.max()) if finite.size else 0.0
     if values.dtype.kind in "iu" and values.dtype.itemsize == 1:
         return out / 255.0
     if top > 255.0:
@@ -119,8 +121,10 @@ def _relative_time(points: np.ndarray, names: tuple[str, ...], stamp_ns: int) ->
             # 64-bit integer stamps (Livox, Hesai) are absolute nanoseconds.
             return ((v.astype(np.int64) - stamp_ns).astype(np.float64) * 1e-9).astype(np.float32)
         v = v.astype(np.float64)
-        finite = v[np.isfinite(v)]
-        top = float(np.abs(finite).max()) if finite.size else 0.0
+        top = float(np.abs(v).max()) if v.size else 0.0
+        if not np.isfinite(top):
+            finite = v[np.isfinite(v)]
+            top = float(np.abs(finite).max()) if finite.size else 0.0
         if top > _ABSOLUTE_TIME_NS:  # float64 epoch nanoseconds (Livox driver 2)
             return ((v - float(stamp_ns)) * 1e-9).astype(np.float32)
         if top > _ABSOLUTE_TIME_S:
@@ -156,9 +160,14 @@ def decode_pointcloud2(msg: Any, stamp_ns: int | None = None) -> Scan:
     ring = points[name].astype(np.int16) if name else None
     point_time = _relative_time(points, names, int(stamp_ns))
 
-    keep = np.isfinite(xyz).all(axis=1) & np.isfinite(intensity)
-    if point_time is not None:
-        keep &= np.isfinite(point_time)
+    # One sum says whether every value is finite (a sum that overflows only takes the long way)
+    columns = (xyz, intensity) if point_time is None else (xyz, intensity, point_time)
+    every = all(np.isfinite(c.sum(dtype=np.float64)) for c in columns)
+    keep = None
+    if not every:
+        keep = np.isfinite(xyz).all(axis=1) & np.isfinite(intensity)
+        if point_time is not None:
+            keep &= np.isfinite(point_time)
     scan = Scan(
         stamp_ns=int(stamp_ns),
         xyz=xyz,
@@ -167,7 +176,7 @@ def decode_pointcloud2(msg: Any, stamp_ns: int | None = None) -> Scan:
         point_time=point_time,
         frame_id=str(_get(_get(msg, "header"), "frame_id")) or "lidar",
     )
-    return scan if keep.all() else scan.select(keep)
+    return scan if keep is None or keep.all() else scan.select(keep)
 
 
 def encode_pointcloud2(scan: Scan, frame_id: str | None = None) -> dict:
