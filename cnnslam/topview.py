@@ -61,13 +61,16 @@ class _Frame:
         )
 
 
-def height_raster(map_xyz: np.ndarray, frame: _Frame) -> np.ndarray:
+def height_raster(map_xyz: np.ndarray, frame: _Frame, chunk: int = 1 << 20) -> np.ndarray:
     """The map as the highest point in each pixel of the plot (NaN where none): as clear as a
-    scatter of every point, and milliseconds instead of seconds for millions."""
-    px = frame.px(map_xyz[:, :2]).astype(np.int64)
-    ok = (px[:, 0] >= 0) & (px[:, 0] < frame.w) & (px[:, 1] >= 0) & (px[:, 1] < frame.h)
+    scatter of every point, and milliseconds instead of seconds for millions (taken a million
+    points at a time: the pixel indices of a whole city map would cost hundreds of MB)."""
     top = np.full(frame.h * frame.w, -np.inf)
-    np.maximum.at(top, px[ok, 1] * frame.w + px[ok, 0], map_xyz[ok, 2].astype(np.float64))
+    for a in range(0, len(map_xyz), chunk):
+        part = map_xyz[a : a + chunk]
+        px = frame.px(part[:, :2]).astype(np.int64)
+        ok = (px[:, 0] >= 0) & (px[:, 0] < frame.w) & (px[:, 1] >= 0) & (px[:, 1] < frame.h)
+        np.maximum.at(top, px[ok, 1] * frame.w + px[ok, 0], part[ok, 2].astype(np.float64))
     return np.where(np.isfinite(top), top, np.nan).reshape(frame.h, frame.w)
 
 
