@@ -36,7 +36,9 @@ class InputConfig(_Section):
 
 
 class ModelConfig(_Section):
-    checkpoint: str | None = _opt(None, "CNN-t checkpoint; null: the shipped cnn_t.pt")
+    checkpoint: str | None = _opt(
+        None, "CNN-t checkpoint; null: the shipped one of the sensor's beam count (cnn_t*.pt)"
+    )
     rotation_checkpoint: str | None = _opt(
         None, "CNN-R checkpoint for logs without IMU; null: the shipped cnn_r.pt"
     )

@@ -515,11 +515,12 @@ def _checkpoint(path, default: Path, what: str, key: str, fix: str = TRAIN_ONE) 
     return p
 
 
-def translation_model(cfg):
-    """The CNN-t of a ModelConfig, or the shipped one."""
+def translation_model(cfg, n_rings: int | None = None):
+    """The CNN-t of a ModelConfig, or the shipped one for a sensor of n_rings beams."""
     from cnnslam.nn.models import TranslationModel
 
-    path = _checkpoint(cfg.checkpoint, shipped.TRANSLATION, "translation", "model.checkpoint")
+    default = shipped.translation_for(n_rings)
+    path = _checkpoint(cfg.checkpoint, default, "translation", "model.checkpoint")
     return TranslationModel.load(path, threads=cfg.threads, mirror=cfg.mirror_average)
 
 
@@ -543,6 +544,8 @@ def translation_refiner(cfg, first):
                 f"two files together{off})"
             )
     else:
+        if cfg.refine_checkpoint is None and first.encoder().n_rings != 64:
+            return None  # the shipped refiner reads the 64-beam CNN-t's matrices only
         path = _checkpoint(
             cfg.refine_checkpoint,
             shipped.REFINER,

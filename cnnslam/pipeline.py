@@ -222,8 +222,10 @@ class Mapper:
             return load(self.config.model, *args)
 
     def _load_translation(self):
-        """The CNN-t, or None where it cannot read this sensor (see _check_sensor)."""
-        return self._check_sensor(self._timed_load(odometry.translation_model))
+        """The CNN-t (the shipped one of the sensor's beam count unless one is named), or None
+        where it cannot read this sensor (see _check_sensor)."""
+        rings = self.ring_filler.n_rings
+        return self._check_sensor(self._timed_load(odometry.translation_model, rings))
 
     def _load_refiner(self):
         first = self._translation.get()

@@ -184,18 +184,25 @@ def test_cli_adapt_and_info(vlp16_log, tmp_path, monkeypatch):
     assert 0 < meta["adapted"]["minutes"] < 1  # one short epoch
 
 
-def test_a_log_without_labels_is_mapped_and_a_16_beam_head_starts_from_the_shipped_cnn(
+def test_a_log_without_labels_is_mapped_and_adapts_the_shipped_cnn_of_its_beam_count(
     vlp16_log, tmp_path, caplog
 ):
-    # No results folder: adapt maps the log itself (registration-refined) for its labels. No
-    # shipped CNN-t reads 16 beams, so the head is new and "before" is constant velocity.
+    # No results folder: adapt maps the log itself (registration-refined) for its labels. The
+    # shipped 16-beam CNN-t is the starting point, the whole network goes on learning; from the
+    # 64-beam one, only its convolutions carry over and "before" is constant velocity.
+    from cnnslam.nn import shipped
+
     out = tmp_path / "v16.pt"
     result = adapt([vlp16_log], out, minutes=5.0, max_epochs=1)
     maps = list((tmp_path / "v16.pt.work" / "maps").glob("drive-*/poses_tum.txt"))
     assert len(maps) == 1 and result.refiner is None
-    assert result.held_out["before"]["model"] == "constant velocity"
+    assert result.held_out["before"]["model"] == "cnn_t16.pt"
     rec = load_checkpoint(out).meta["adapted"]
-    assert rec["n_rings"] == 16 and rec["base"] == "cnn_t.pt"
+    assert rec["n_rings"] == 16 and rec["base"] == "cnn_t16.pt"
     caplog.set_level("INFO")
-    adapt([vlp16_log], out, minutes=5.0, max_epochs=1)
+    head = tmp_path / "head.pt"
+    other = adapt([vlp16_log], head, minutes=5.0, max_epochs=1, base=shipped.TRANSLATION,
+                  work_dir=tmp_path / "v16.pt.work")  # fmt: skip
     assert any("reusing" in m for m in caplog.messages)  # the mapped labels, not a new map
+    assert other.held_out["before"]["model"] == "constant velocity"
+    assert load_checkpoint(head).meta["adapted"]["base"] == "cnn_t.pt"

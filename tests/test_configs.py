@@ -85,11 +85,14 @@ def test_each_recipe_step_starts_from_a_file_an_earlier_step_writes():
     steps = sorted(p for p in TRAIN_CONFIGS if p.is_relative_to(RECIPES))
     assert sorted(trained) == steps  # every recipe config is a step, once
     shipped = ("cnn_t/cnn_t.pt", "cnn_t_refine/cnn_t_refine.pt", "cnn_r/cnn_r.pt")
+    shipped += tuple(f"cnn_t{b}/cnn_t{b}.pt" for b in (16, 32, 128))
     shipped += tuple(f"classifiers/{a}_classifier.pt" for a in ("yaw", "roll", "pitch"))
     assert {f"runs/{f}" for f in shipped} <= written
 
 
-@pytest.mark.parametrize("chain", ["cnn_t", "cnn_t_refine", "cnn_r", "classifiers"])
+@pytest.mark.parametrize(
+    "chain", ["cnn_t", "cnn_t_refine", "cnn_r", "classifiers", "cnn_t16", "cnn_t32", "cnn_t128"]
+)
 def test_recipe_steps_are_numbered_in_the_order_they_run(chain):
     order = [Path(c[2]) for c in _commands() if c[:2] == ["cnnslam", "train"]]
     own = [p.name for p in order if p.parent.name == chain]

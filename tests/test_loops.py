@@ -95,7 +95,9 @@ def _map(monkeypatch, log, gt, out, loops=None, graph=None, yaw_drift_deg=YAW_DR
         return None if r is None else (r[0] @ rot_z(np.radians(yaw_drift_deg)), r[1])
 
     monkeypatch.setattr(ImuRotations, "between", drifting)
-    monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
+    monkeypatch.setattr(
+        odometry, "translation_model", lambda cfg, rings=None: OracleTranslations(gt)
+    )
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
     # Rotation factors: the drift added to them is what the loop bends back (ImuFactors would
     # read the undrifted gyro).

@@ -19,6 +19,7 @@ from cnnslam.io.mcap import McapReader, McapWriter
 from cnnslam.io.ply import read_ply
 from cnnslam.io.trajectory import read_kitti_poses, read_tum, write_kitti_poses
 from cnnslam.lidar.encoding import Encoder
+from cnnslam.nn.shipped import REFINER
 from cnnslam.pipeline import Mapper
 from cnnslam.simulation import simulate_log
 
@@ -101,7 +102,9 @@ class ConstantRefiner:
 
 
 def _run(monkeypatch, log, gt, out, overrides=None, refiner=None, **oracle):
-    monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt, **oracle))
+    monkeypatch.setattr(
+        odometry, "translation_model", lambda cfg, rings=None: OracleTranslations(gt, **oracle)
+    )
     monkeypatch.setattr(odometry, "rotation_model", lambda path, threads=1: OracleRotations(gt))
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: refiner)
     # The paper's CNN + IMU path: these tests hold the graph and IMU machinery to known answers
@@ -163,8 +166,11 @@ def test_refiner_checkpoints_are_checked_against_the_translation_model(tmp_path)
     shipped = odometry.translation_refiner(load_config(None, {}).model, first)
     assert shipped.settings == first.settings and shipped.n_previous == first.n_previous
     first.settings = type(first.settings)(n_rings=16)
+    # a 16-beam first pass: the shipped (64-beam) refiner is left out, a named one is checked
+    assert odometry.translation_refiner(load_config(None, {}).model, first) is None
+    named = load_config(None, {"model": {"refine_checkpoint": str(REFINER)}})
     with pytest.raises(CheckpointError, match="the refining model encodes"):
-        odometry.translation_refiner(load_config(None, {}).model, first)
+        odometry.translation_refiner(named.model, first)
 
 
 def test_results_folder_is_complete_and_consistent(drive, tmp_path, monkeypatch):
@@ -228,7 +234,9 @@ def test_interrupt_keeps_what_was_finished(drive, tmp_path, monkeypatch):
         if done == 12:
             raise KeyboardInterrupt
 
-    monkeypatch.setattr(odometry, "translation_model", lambda cfg: OracleTranslations(gt))
+    monkeypatch.setattr(
+        odometry, "translation_model", lambda cfg, rings=None: OracleTranslations(gt)
+    )
     monkeypatch.setattr(odometry, "translation_refiner", lambda cfg, first, *_: None)
     summary = Mapper(load_config(), log, tmp_path, progress=interrupt).run()
     assert summary.interrupted and summary.scans == 12

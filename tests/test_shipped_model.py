@@ -20,8 +20,11 @@ SHIPPED = shipped.TRANSLATION
 pytestmark = pytest.mark.skipif(not SHIPPED.is_file(), reason=f"{SHIPPED} not present")
 
 
-def _drive(T: np.ndarray, seed: int):
-    """The HDL-64E's scan at time t (s) of a drive along poses T, 0.1 s apart, through an urban
+SENSOR_OF_RINGS = {16: "vlp16", 32: "vlp32c", 64: "hdl64e", 128: "os1-128"}
+
+
+def _drive(T: np.ndarray, seed: int, sensor: str = "hdl64e"):
+    """The sensor's scan at time t (s) of a drive along poses T, 0.1 s apart, through an urban
     world of the given seed: scans(t, rng)."""
     from cnnslam.lidar.sensors import get_sensor
     from cnnslam.simulation.lidar import LidarSimulator
@@ -29,7 +32,7 @@ def _drive(T: np.ndarray, seed: int):
     from cnnslam.simulation.world import World
 
     traj = Trajectory(T, 0.1)
-    lidar = LidarSimulator(get_sensor("hdl64e"), World("urban", traj.path(1.0, 1.73), seed=seed))
+    lidar = LidarSimulator(get_sensor(sensor), World("urban", traj.path(1.0, 1.73), seed=seed))
     return lambda t, rng: lidar.scan(traj, t, 0, rng)
 
 
@@ -51,10 +54,23 @@ def test_shipped_checkpoints_load_without_pickled_objects():
         assert ckpt.net_config["kind"] in kinds
 
 
+@pytest.mark.parametrize("rings", sorted(shipped.TRANSLATION_BY_RINGS))
+def test_a_cnn_t_is_shipped_for_each_beam_count_and_encodes_alike(rings):
+    path = shipped.translation_for(rings)
+    assert "optimizer" not in torch.load(path, map_location="cpu", weights_only=True)
+    ckpt = load_checkpoint(path)
+    assert ckpt.encoder == {**load_checkpoint(shipped.TRANSLATION).encoder, "n_rings": rings}
+    assert ckpt.net_config["kind"] == "t"
+    assert shipped.translation_for(rings + 1) == shipped.TRANSLATION  # no such sensor: 64
+
+
 # Each shipped file and the recipe step whose export it is (recipes/README.md).
 LAST_STEPS = {
     shipped.TRANSLATION: "cnn_t/27_mid2_distance.yaml",
     shipped.REFINER: "cnn_t_refine/03_by_elevation.yaml",
+    shipped.TRANSLATION_BY_RINGS[16]: "cnn_t16/01_from_cnn_t.yaml",
+    shipped.TRANSLATION_BY_RINGS[32]: "cnn_t32/01_from_cnn_t.yaml",
+    shipped.TRANSLATION_BY_RINGS[128]: "cnn_t128/01_from_cnn_t.yaml",
     shipped.ROTATION: "cnn_r/01_rotation.yaml",
     ROOT / "benchmarks/models/yaw_classifier.pt": "classifiers/03_yaw_sectors.yaml",
     ROOT / "benchmarks/models/roll_classifier.pt": "classifiers/05_roll.yaml",
@@ -181,15 +197,17 @@ def test_shipped_models_give_their_recorded_outputs():
         np.testing.assert_allclose(value, RECORDED[key], rtol=1e-4, atol=_atol(key), err_msg=key)
 
 
+@pytest.mark.parametrize("rings", sorted(shipped.TRANSLATION_BY_RINGS))
 @pytest.mark.parametrize("step_m", [0.4, 1.6])
-def test_shipped_model_reads_the_speed_of_a_simulated_drive(step_m):
+def test_shipped_model_reads_the_speed_of_a_simulated_drive(step_m, rings):
     """Known answer: a straight urban drive (a world seed no training drive used) at 4 or
-    16 m/s; the shipped CNN-t must find the 0.4 / 1.6 m between sweeps to within 25 %, which
-    no constant guess can do for both."""
+    16 m/s, seen by a sensor of each beam count; its shipped CNN-t must find the 0.4 / 1.6 m
+    between sweeps to within 25 %, which no constant guess can do for both."""
     T = np.tile(np.eye(4), (40, 1, 1))
     T[:, 0, 3], T[:, 2, 3] = step_m * np.arange(40), 1.73
-    scans = _drive(T, seed=424242)
-    t_model = TranslationModel.load(SHIPPED, threads=1)
+    scans = _drive(T, seed=424242, sensor=SENSOR_OF_RINGS[rings])
+    t_model = TranslationModel.load(shipped.translation_for(rings), threads=1)
+    assert t_model.encoder().n_rings == rings
     enc = t_model.encoder()
     rng = np.random.default_rng(0)
     pred = []
@@ -267,3 +285,26 @@ def test_demo_runs_end_to_end(tmp_path):
         assert (tmp_path / name).is_file(), name
     data = json.loads((tmp_path / "summary.json").read_text())
     assert data["evaluation"]["gt_distance_m"] >= 0.0 and data["map_points"] > 10_000
+
+
+def test_a_16_beam_log_is_mapped_by_the_16_beam_cnn_t(tmp_path):
+    """CNN + IMU alone (no registration) on a VLP-16 drive: every step that moved takes its
+    translation from the shipped 16-beam CNN-t (the 64-beam refiner left out), the path
+    within 10 % of the truth."""
+    from cnnslam.config import load_config
+    from cnnslam.pipeline import Mapper
+    from cnnslam.simulation import simulate_log
+
+    log = tmp_path / "v16.mcap"
+    simulate_log(log, world="urban", sensor="vlp16", seconds=5.0, seed=77)
+    cfg = load_config(None, {
+        "odometry": {"registration": False}, "loops": {"enabled": False},
+        "output": {"write_map": False, "write_picture": False},
+    })  # fmt: skip
+    summary = Mapper(cfg, log, tmp_path / "out").run()
+    # every step that moved (the drive starts at rest, where the pose is held)
+    assert summary.translation_source == "CNN-t" and summary.cnn_steps > 0.6 * summary.scans
+    assert not any("beam" in w["message"] for w in summary.warnings), summary.warnings
+    gt = np.loadtxt(tmp_path / "v16.gt_kitti.txt").reshape(-1, 3, 4)[:, :, 3]
+    truth = np.linalg.norm(np.diff(gt, axis=0), axis=1).sum()
+    assert abs(summary.distance_m / truth - 1.0) < 0.10, (summary.distance_m, truth)

@@ -171,7 +171,7 @@ def bench_memory(args) -> None:
     child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     print(
         f"RSS before the run {base:.0f} MiB; peak (ru_maxrss) {peak_rss_mib():.0f} MiB "
-        f"(target < 3072 MiB), its largest worker process (registration, top view) {child:.0f} MiB"
+        f"(target < 3072 MiB), its registration process {child:.0f} MiB"
     )
 
 

@@ -120,12 +120,13 @@ def adapt(
         if not p.exists():
             raise InputError(f"{p}: log not found")
     cfg = map_config if map_config is not None else Config()
-    base = Path(base) if base is not None else shipped.TRANSLATION
+    named = Path(base) if base is not None else None
     base_refiner = Path(base_refiner) if base_refiner is not None else shipped.REFINER
     work = Path(work_dir) if work_dir is not None else output.with_name(output.name + ".work")
     work = work.resolve()  # the trainer's data paths are absolute
     work.mkdir(parents=True, exist_ok=True)
-    settings = _base_settings(base)
+    # The shipped CNN-ts of every beam count encode alike: the 64-beam one's settings
+    settings = _base_settings(named or shipped.TRANSLATION)
     drives = []
     for k, path in enumerate(logs):
         results = Path(from_dirs[k]) if from_dirs else _map(path, cfg, work, progress)
@@ -139,9 +140,14 @@ def adapt(
             + "; adapt one model per sensor"
         )
     n_rings = rings.pop()
-    same = n_rings == settings.n_rings
+    # The shipped starting point of the sensor's beam count, unless one was named
+    base = named or shipped.translation_for(n_rings)
+    same = n_rings == _base_settings(base).n_rings
     t_out = output
-    r_out = output.with_name(output.stem + ".refine.pt") if refiner and same else None
+    refinable = same and _base_settings(base_refiner).n_rings == n_rings
+    if refiner and not refinable:
+        log.warning("no refiner for %d-beam scans: adapting the CNN-t alone", n_rings)
+    r_out = output.with_name(output.stem + ".refine.pt") if refiner and refinable else None
     t_minutes = minutes * (T_SHARE if r_out else 1.0)
     t_run = _train_t(drives, work, base, same, t_minutes, threads, lr, max_epochs)
     t_net, t_chosen = _chosen(t_run, drives)

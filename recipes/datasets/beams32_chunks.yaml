@@ -1,0 +1,28 @@
+# The 32-beam starting point's drives (sensor vlp32c): pieces of 40 scans of the real KITTI 00-07
+# ground truth and random car drives (0-25 m/s, stops, turns, hills), each through its own seeded
+# world, half of them with the sensor tilted by up to 4 deg (recipes/cnn_t32/).
+#   cnnslam dataset recipes/datasets/beams32_chunks.yaml -o data/enc-32 --encoded 1.0 --rings 32 --half
+root: ../../../shared/data/kitti_odometry/poses
+defaults:
+  sensor: vlp32c
+  moving_objects: true
+  split: train
+# Three sets of the blocks below (other pieces of each trajectory, other seeds): about
+# 26,000 scans; a few-beam sensor needs many drives, and they are cheap to simulate.
+sets:
+  - {prefix: a, first_scan: 0, seed: 0}
+  - {prefix: b, first_scan: 100, seed: 100000}
+  - {prefix: c, first_scan: 50, seed: 200000}
+chunks:
+  - {prefix: k00, trajectory: 00.txt, chunk_scans: 40, every_scans: 200, seed: 60000, worlds: [urban, country, highway]}
+  - {prefix: k02, trajectory: 02.txt, chunk_scans: 40, every_scans: 200, seed: 60200, worlds: [country, urban, highway]}
+  - {prefix: k05, trajectory: 05.txt, chunk_scans: 40, every_scans: 200, seed: 60500, worlds: [urban, country]}
+  - {prefix: k07, trajectory: 07.txt, chunk_scans: 40, every_scans: 200, seed: 60700, worlds: [urban, country]}
+  - {prefix: t01, trajectory: 01.txt, chunk_scans: 40, every_scans: 200, seed: 61100, worlds: [highway, country], mount_tilt_deg: 4.0}
+  - {prefix: t03, trajectory: 03.txt, chunk_scans: 40, every_scans: 200, seed: 61300, worlds: [urban, country], mount_tilt_deg: 4.0}
+  - {prefix: t04, trajectory: 04.txt, chunk_scans: 40, every_scans: 200, seed: 61400, worlds: [country, highway], mount_tilt_deg: 4.0}
+  - {prefix: t06, trajectory: 06.txt, chunk_scans: 40, every_scans: 200, seed: 61600, worlds: [highway, urban], mount_tilt_deg: 4.0}
+  - {prefix: car, seconds: 6.0, count: 40, seed: 62000, worlds: [urban, country, highway]}
+  - {prefix: tcar, seconds: 6.0, count: 40, seed: 63000, worlds: [country, highway, urban], mount_tilt_deg: 4.0}
+  # Validation (chooses the epoch written): pieces of KITTI 08, as the 64-beam recipe's sim/08
+  - {prefix: v08, trajectory: 08.txt, chunk_scans: 40, every_scans: 400, seed: 68000, worlds: [urban, country, highway], split: val}
