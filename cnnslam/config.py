@@ -81,7 +81,7 @@ class OdometryConfig(_Section):
 
 
 class RegistrationConfig(_Section):
-    downsample_m: float = _opt(0.5, "m, voxel of the scan's downsampling before registration")
+    downsample_m: float = _opt(0.6, "m, voxel of the scan's downsampling before registration")
     map_voxel_m: float = _opt(1.0, "m, voxel of the local Gaussian map (VGICP)")
     map_horizon_scans: int = _opt(
         100, "scans after which a voxel no scan touched leaves the local map"

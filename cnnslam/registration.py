@@ -38,7 +38,7 @@ class Registration:
 
     def __init__(
         self,
-        downsample_m: float = 0.5,
+        downsample_m: float = 0.6,
         map_voxel_m: float = 1.0,
         map_horizon_scans: int = 100,
         min_range_m: float = 2.0,
