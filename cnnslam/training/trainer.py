@@ -351,7 +351,11 @@ def train(config: dict | str | Path | TrainConfig, callback=None) -> dict:
     cfg = load_train_config(config)
     info = distributed.setup(cfg.device)
     try:
-        return _train(cfg, info, callback)
+        summary = _train(cfg, info, callback)
+        # Every rank done before any leaves: gloo aborts a process (SIGABRT) whose peer closes
+        # the connection while it is still inside a collective or the group's teardown.
+        distributed.barrier(info)
+        return summary
     finally:
         distributed.teardown(info)
 
