@@ -58,7 +58,9 @@ class ModelConfig(_Section):
         "second CNN-t pass on the older frames warped by the first estimate; with registration "
         "only on the steps it cannot fix (degenerate or rejected)",
     )
-    refine_checkpoint: str | None = _opt(None, "refining CNN-t; null: the shipped cnn_t_refine.pt")
+    refine_checkpoint: str | None = _opt(
+        None, "refining CNN-t; null: the shipped cnn_t_refine.pt (64 beams; other sensors: none)"
+    )
 
 
 class OdometryConfig(_Section):
