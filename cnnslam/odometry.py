@@ -160,12 +160,14 @@ class Odometry:
         points = scan if points is None else points
         if i == 0:
             return self._first(points)
-        dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
+        dt_s = self._step_s(scan.stamp_ns)
         gap = self._gap(dt_s)
         ahead, self._ahead = self._ahead, None
+        if ahead is not None and ahead[0] != scan.stamp_ns:
+            ahead = None
         # Predict: IMU rotation and constant velocity; the networks where the registration
         # cannot fix the step (CNN-t, Sec. III-B), on every step without registration
-        if ahead is not None and ahead[0] == scan.stamp_ns:
+        if ahead is not None:
             pred = ahead[1]  # made by prepare_next, the scan's sweep prepared with it
         else:
             pred = self._predict(scan.stamp_ns, dt_s, gap, ask=self.registration is None)
@@ -173,7 +175,7 @@ class Odometry:
         registered = None
         if self.registration is not None:
             with self.timer("register"):
-                if ahead is not None and ahead[0] == scan.stamp_ns:
+                if ahead is not None:
                     weak = self.registration.prepared()
                 else:
                     weak = self.registration.prepare(self._deskewed(points, pred.T, dt_s))
@@ -256,7 +258,7 @@ class Odometry:
         if self.registration is None or len(self.stamps_ns) < 2:
             return  # the first steps de-skew with what they learn themselves
         points = scan if points is None else points
-        dt_s = max((scan.stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
+        dt_s = self._step_s(scan.stamp_ns)
         pred = self._predict(scan.stamp_ns, dt_s, self._gap(dt_s), ask=False)
         with self.timer("register"):
             self.registration.post_prepare(self._deskewed(points, pred.T, dt_s))
@@ -295,6 +297,10 @@ class Odometry:
             and imu.still(self.stamps_ns[-1], stamp_ns)
         )
         return self._rest
+
+    def _step_s(self, stamp_ns: int) -> float:
+        """Seconds from the last scan to the one at stamp_ns (1 ms at least)."""
+        return max((stamp_ns - self.stamps_ns[-1]) * 1e-9, 1e-3)
 
     def _gap(self, dt_s: float) -> bool:
         """Sweeps are missing before this scan (the step is longer than 1.5 sweeps)."""

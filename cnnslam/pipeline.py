@@ -390,30 +390,29 @@ class Mapper:
 
     def _write_results(self) -> None:
         out = self.out_dir
+        xyz, intensity = self.voxel_map.points() if self.config.output.write_map else (None, None)
         with self.timer("write"), ThreadPoolExecutor(1, thread_name_prefix="cnnslam-png") as pool:
             picture = None
             if self.config.output.write_picture:  # drawn beside the writing of the rest
-                picture = pool.submit(self._write_top_view, out / TOP_VIEW_FILE)
+                picture = pool.submit(self._write_top_view, out / TOP_VIEW_FILE, xyz)
             write_kitti_poses(out / "poses_kitti.txt", self.poses)
             write_tum(out / "poses_tum.txt", np.asarray(self.stamps_ns), self.poses)
             with atomic_write(out / "config.yaml") as f:
                 f.write(dump_config(self.config))
-            if self.config.output.write_map and len(self.voxel_map):
+            if xyz is not None and len(xyz):
                 from cnnslam.io.ply import colorize, write_ply
 
-                xyz, intensity = self.voxel_map.points()
                 color = self.config.mapping.color
                 values = intensity if color == "intensity" else xyz[:, 2]
                 write_ply(out / "map.ply", xyz, intensity=intensity, rgb=colorize(values, color))
             if picture is not None:
                 picture.result()  # written, or its error raised
 
-    def _write_top_view(self, path: Path) -> None:
+    def _write_top_view(self, path: Path, map_xyz: np.ndarray | None) -> None:
         from cnnslam.topview import top_view  # Pillow loads on first need
 
-        xyz = self.voxel_map.points()[0] if self.config.output.write_map else None
         gt = getattr(self, "gt_poses", None)
-        top_view(path, self.poses, xyz, gt, getattr(self, "loop_edges", None))
+        top_view(path, self.poses, map_xyz, gt, getattr(self, "loop_edges", None))
 
     def _write_summary(self) -> None:
         """summary.json last: its presence says the run finished (all the rest is in place)."""

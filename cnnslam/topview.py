@@ -7,10 +7,11 @@ odometry."""
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
+
+from cnnslam.io.atomic import atomic_write
 
 TOP_VIEW_FILE = "map_topview.png"  # in the results folder
 WIDTH_PX = 1000  # the picture's width; its height follows the map's aspect
@@ -89,6 +90,11 @@ def nice_step(span: float, ticks: int = 8) -> float:
     return next(m * p for m in (1.0, 2.0, 5.0, 10.0) if m * p >= raw * 0.999)
 
 
+def _ticks(lo: float, hi: float, step: float) -> np.ndarray:
+    """The multiples of step within [lo, hi]."""
+    return np.arange(math.ceil(lo / step), math.floor(hi / step) + 1) * step
+
+
 def _label(value: float, step: float) -> str:
     digits = max(0, -math.floor(math.log10(step)))
     return f"{0.0 if abs(value) < step / 2 else value:.{digits}f}"
@@ -150,7 +156,7 @@ def top_view_image(
 
     has_map = map_xyz is not None and len(map_xyz) > 0
     frame = picture_frame(poses, gt_poses, map_xyz if has_map else None)
-    left, top, right, bottom = MARGIN_PX
+    left, top, _, bottom = MARGIN_PX
     plot_w, plot_h = frame.w, frame.h
     S = SUPERSAMPLE
 
@@ -170,8 +176,7 @@ def top_view_image(
     draw = ImageDraw.Draw(canvas)
     step = nice_step(max(frame.bounds[1] - frame.bounds[0], frame.bounds[3] - frame.bounds[2]))
     bx0, bx1, by0, by1 = frame.bounds
-    xticks = np.arange(math.ceil(bx0 / step), math.floor(bx1 / step) + 1) * step
-    yticks = np.arange(math.ceil(by0 / step), math.floor(by1 / step) + 1) * step
+    xticks, yticks = _ticks(bx0, bx1, step), _ticks(by0, by1, step)
     for x in xticks:
         c = (x - bx0) * frame.scale * S
         draw.line([(c, 0), (c, plot_h * S)], fill=GRID_RGB, width=1)
@@ -222,8 +227,9 @@ def top_view_image(
     if loops:
         entries.append(("loop closure", "line", LOOP_RGB))
     entries.append(("start", "dot", START_RGB))
-    corner = _quietest_corner(est / S, gt_poses is not None, plot_w, plot_h)
-    _legend(pic, entries, corner, (left, top), font)
+    size = _legend_size(entries, font)
+    corner = _quietest_corner(est / S, size, plot_w, plot_h)
+    _legend(pic, entries, size, corner, (left, top, plot_w, plot_h), font)
     return pic
 
 
@@ -248,38 +254,51 @@ def _colour_bar(pic, corner, length: float, lo: float, hi: float, font) -> None:
     d = ImageDraw.Draw(pic)
     d.rectangle([x - 1, y - 1, x + 16, y + n], outline=(0, 0, 0))
     step = nice_step(hi - lo, 5)
-    for v in np.arange(math.ceil(lo / step), math.floor(hi / step) + 1) * step:
+    for v in _ticks(lo, hi, step):
         r = y + (hi - v) / (hi - lo) * (n - 1)
         d.line([(x + 16, r), (x + 20, r)], fill=(0, 0, 0))
         d.text((x + 23, r), _label(v, step), fill=(0, 0, 0), font=font, anchor="lm")
     _vertical_text(pic, HEIGHT_LABEL, (x + 78, y + n / 2), font)
 
 
-def _quietest_corner(est_px: np.ndarray, with_truth: bool, w: int, h: int) -> str:
-    """The plot corner the trajectory passes least near: where the legend hides the least."""
-    box_w, box_h = 150, 100 if with_truth else 80
-    counts = {}
-    for corner in ("nw", "ne", "sw", "se"):
-        x0 = 0 if corner[1] == "w" else w - box_w
-        y0 = 0 if corner[0] == "n" else h - box_h
-        inside = (est_px[:, 0] >= x0) & (est_px[:, 0] <= x0 + box_w)
-        inside &= (est_px[:, 1] >= y0) & (est_px[:, 1] <= y0 + box_h)
-        counts[corner] = int(inside.sum())
-    return min(("nw", "ne", "sw", "se"), key=lambda c: counts[c])
+LEGEND_ROW_PX, LEGEND_PAD_PX, LEGEND_SAMPLE_PX = 20, 8, 30
 
 
-def _legend(pic, entries, corner: str, origin, font) -> None:
+def _legend_size(entries, font) -> tuple[int, int]:
+    """Width and height of the legend box of these entries."""
+    w = LEGEND_PAD_PX * 3 + LEGEND_SAMPLE_PX + int(max(font.getlength(t) for t, _, _ in entries))
+    return w, LEGEND_PAD_PX * 2 + LEGEND_ROW_PX * len(entries)
+
+
+def _corner_origin(corner: str, size, w: int, h: int) -> tuple[int, int]:
+    """Top left of a box of size in the corner ("nw", "ne", "sw", "se") of a w x h plot."""
+    return (8 if corner[1] == "w" else w - size[0] - 8, 8 if corner[0] == "n" else h - size[1] - 8)
+
+
+def _quietest_corner(est_px: np.ndarray, size, w: int, h: int) -> str:
+    """The plot corner where a box of size covers the fewest poses: where the legend hides
+    the least of the trajectory."""
+
+    def covered(corner: str) -> int:
+        x0, y0 = _corner_origin(corner, size, w, h)
+        inside = (est_px[:, 0] >= x0) & (est_px[:, 0] <= x0 + size[0])
+        inside &= (est_px[:, 1] >= y0) & (est_px[:, 1] <= y0 + size[1])
+        return int(inside.sum())
+
+    return min(("nw", "ne", "sw", "se"), key=covered)
+
+
+def _legend(pic, entries, size, corner: str, plot, font) -> None:
+    """The legend box of size in a corner of the plot (left, top, width, height of it)."""
     from PIL import ImageDraw
 
     d = ImageDraw.Draw(pic)
-    row, pad, sample = 20, 8, 30
-    w = pad * 3 + sample + int(max(font.getlength(t) for t, _, _ in entries))
-    h = pad * 2 + row * len(entries)
-    plot_w = pic.width - MARGIN_PX[0] - MARGIN_PX[2]
-    plot_h = pic.height - MARGIN_PX[1] - MARGIN_PX[3]
-    x0 = origin[0] + (8 if corner[1] == "w" else plot_w - w - 8)
-    y0 = origin[1] + (8 if corner[0] == "n" else plot_h - h - 8)
-    d.rounded_rectangle([x0, y0, x0 + w, y0 + h], 4, fill=(255, 255, 255), outline=(160, 160, 160))
+    row, pad, sample = LEGEND_ROW_PX, LEGEND_PAD_PX, LEGEND_SAMPLE_PX
+    dx, dy = _corner_origin(corner, size, plot[2], plot[3])
+    x0, y0 = plot[0] + dx, plot[1] + dy
+    d.rounded_rectangle(
+        [x0, y0, x0 + size[0], y0 + size[1]], 4, fill=(255, 255, 255), outline=(160, 160, 160)
+    )
     for k, (text, kind, rgb) in enumerate(entries):
         y = y0 + pad + row * k + row / 2
         a, b = x0 + pad, x0 + pad + sample
@@ -301,8 +320,6 @@ def top_view(
     loops: list[tuple[int, int]] | None = None,
 ) -> None:
     """Write the top view (top_view_image) as a PNG, atomically."""
-    path = Path(path)
     pic = top_view_image(poses, map_xyz, gt_poses, loops)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
-    pic.save(tmp, format="PNG", compress_level=3)
-    os.replace(tmp, path)
+    with atomic_write(path, "wb") as f:
+        pic.save(f, format="PNG", compress_level=3)
